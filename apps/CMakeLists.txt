@@ -1,0 +1,12 @@
+# The command-line tool: thin commands over the library modules.
+file(GLOB MANNEQUIN_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+if(MANNEQUIN_CLI_SOURCES)
+  add_executable(mannequin ${MANNEQUIN_CLI_SOURCES})
+  target_link_libraries(mannequin PRIVATE CLI11::CLI11)
+  foreach(lib mannequin_body mannequin_kinematics mannequin_poses mannequin_export mannequin_sketch
+              mannequin_synth mannequin_eval mannequin_interpret mannequin_server)
+    if(TARGET ${lib})
+      target_link_libraries(mannequin PRIVATE ${lib})
+    endif()
+  endforeach()
+endif()

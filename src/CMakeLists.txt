@@ -1,0 +1,16 @@
+# One target per module, each in its own folder with its own CMakeLists.txt.
+# The link lines show the dependency direction of the architecture:
+#   core <- body <- kinematics
+#   body <- sketch <- synth <- interpret
+#   body <- poses, export, eval <- server, apps
+
+add_library(mannequin_core STATIC core/error.cpp)
+add_library(mannequin::core ALIAS mannequin_core)
+target_include_directories(mannequin_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
+
+# Modules in dependency order; a folder without a CMakeLists.txt is skipped.
+foreach(module body kinematics poses export sketch synth eval interpret server)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()
