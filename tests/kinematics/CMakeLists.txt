@@ -1,0 +1,8 @@
+file(GLOB KINEMATICS_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+if(KINEMATICS_TESTS)
+  mannequin_add_test(kinematics_test SOURCES ${KINEMATICS_TESTS} LIBS mannequin::kinematics)
+endif()
+file(GLOB KINEMATICS_EXTRA CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
+foreach(f ${KINEMATICS_EXTRA})
+  include(${f})
+endforeach()
