@@ -25,9 +25,8 @@ bool registerCommand(int order, CommandFactory factory);
 
 }  // namespace mannequin::cli
 
-// order: position in --help (smaller first).
-#define MANNEQUIN_REGISTER_COMMAND(Type, order)                                       \
-  namespace {                                                                         \
-  const bool registered_##Type = ::mannequin::cli::registerCommand(                   \
-      order, []() -> std::unique_ptr<::mannequin::cli::Command> { return std::make_unique<Type>(); }); \
-  }
+// Registers Type (a Command); use it right after the class, in the same
+// namespace. order: position in --help (smaller first).
+#define MANNEQUIN_REGISTER_COMMAND(Type, order)                                         \
+  [[maybe_unused]] const bool registered_##Type = ::mannequin::cli::registerCommand( \
+      order, []() -> std::unique_ptr<::mannequin::cli::Command> { return std::make_unique<Type>(); });
