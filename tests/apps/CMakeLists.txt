@@ -1,0 +1,3 @@
+# End-to-end checks of the command-line tool, run as a user would.
+add_test(NAME cli.commands COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:mannequin>)
+set_tests_properties(cli.commands PROPERTIES LABELS "cli")

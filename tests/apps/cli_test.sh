@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# Usage: cli_test.sh path/to/mannequin
+# Checks the commands' outputs and that bad input gives a clear message and a non-zero exit.
+set -u
+bin="$1"
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+failures=0
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+
+# expect_error "<substring of the message>" args...
+expect_error() {
+  local want="$1"; shift
+  if "$bin" "$@" >"$tmp/out" 2>"$tmp/err"; then
+    fail "'$*' should have failed"
+  elif ! grep -qi -- "$want" "$tmp/err" "$tmp/out"; then
+    fail "'$*' error does not mention '$want': $(cat "$tmp/err")"
+  fi
+}
+
+"$bin" --help >/dev/null || fail "--help"
+"$bin" presets > "$tmp/presets" || fail "presets"
+for name in t_pose stand walk run sit_chair kneel; do
+  grep -qx "$name" "$tmp/presets" || fail "presets does not list $name"
+done
+[ "$(sort "$tmp/presets" | uniq | wc -l)" -eq "$(wc -l < "$tmp/presets")" ] || fail "duplicate preset names"
+
+"$bin" pose --preset walk --export "$tmp/walk.json" 2>/dev/null || fail "pose --export json"
+grep -q '"mannequin-pose/1"' "$tmp/walk.json" || fail "walk.json has no format tag"
+"$bin" pose --preset walk --mirror --export "$tmp/walk_m.json" 2>/dev/null || fail "pose --mirror"
+cmp -s "$tmp/walk.json" "$tmp/walk_m.json" && fail "--mirror changed nothing"
+"$bin" pose --preset stand --export "$tmp/stand.png" 2>/dev/null || fail "pose --export png"
+[ -s "$tmp/stand.png" ] || fail "stand.png is empty"
+for ext in glb bvh; do
+  "$bin" pose --preset walk --export "$tmp/walk.$ext" 2>/dev/null || fail "pose --export $ext"
+  [ -s "$tmp/walk.$ext" ] || fail "walk.$ext is empty"
+done
+echo '{"stature": 1.6, "girth": 1.2}' > "$tmp/shape.json"
+"$bin" pose --preset stand --shape "$tmp/shape.json" --export "$tmp/short.json" 2>/dev/null || fail "--shape"
+grep -q '1.6' "$tmp/short.json" || fail "shape not applied"
+
+expect_error "unknown preset" pose --preset moonwalk --export "$tmp/x.json"
+expect_error "writable" pose --preset walk --export /nonexistent/dir/x.json
+expect_error ".glb, .bvh" pose --preset walk --export "$tmp/x.obj"
+echo '{"stature": "tall"' > "$tmp/bad_shape.json"
+expect_error "not valid JSON" pose --preset walk --shape "$tmp/bad_shape.json" --export "$tmp/x.json"
+echo '{"stature": 9}' > "$tmp/big_shape.json"
+expect_error "stature" pose --preset walk --shape "$tmp/big_shape.json" --export "$tmp/x.json"
+expect_error "no such file" pose --preset walk --shape "$tmp/none.json" --export "$tmp/x.json"
+expect_error "required" pose --export "$tmp/x.json"
+
+if [ "$failures" -gt 0 ]; then
+  echo "$failures CLI check(s) failed"
+  exit 1
+fi
+echo "all CLI checks passed"
