@@ -42,7 +42,8 @@ struct BvhFile {
 std::string expectToken(std::istream& in, const std::string& expected) {
   std::string token;
   in >> token;
-  if (token != expected) throw std::runtime_error("expected '" + expected + "', got '" + token + "'");
+  if (token != expected)
+    throw std::runtime_error("expected '" + expected + "', got '" + token + "'");
   return token;
 }
 
@@ -105,8 +106,12 @@ BvhFile parseBvh(const std::string& text) {
   return file;
 }
 
-double degrees(double radians) { return radians * 180 / std::numbers::pi; }
-double radians(double degrees) { return degrees * std::numbers::pi / 180; }
+double degrees(double radians) {
+  return radians * 180 / std::numbers::pi;
+}
+double radians(double degrees) {
+  return degrees * std::numbers::pi / 180;
+}
 
 TEST(Bvh, HierarchyIsTheJointLayoutWithRestOffsets) {
   for (const auto& c : exportTestPoses()) {
@@ -163,8 +168,10 @@ TEST(Bvh, MotionReproducesForwardKinematics) {
       for (const std::string& channel : node.channels) {
         const double v = frame.at(next++);
         const int axis = channel[0] - 'X';
-        if (channel.substr(1) == "position") position[axis] += v;
-        else rotation = rotation * Eigen::AngleAxisd(radians(v), Eigen::Vector3d::Unit(axis));
+        if (channel.substr(1) == "position")
+          position[axis] += v;
+        else
+          rotation = rotation * Eigen::AngleAxisd(radians(v), Eigen::Vector3d::Unit(axis));
       }
       const Eigen::Affine3d local = Eigen::Translation3d(position) * rotation;
       world[n] = node.parent < 0 ? local : world[node.parent] * local;

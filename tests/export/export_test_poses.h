@@ -43,12 +43,14 @@ inline body::Pose armsDownPose(const body::BodyShape& shape) {
 inline body::Pose stridePose(const body::BodyShape& shape) {
   body::Pose pose = groundedTPose(shape);
   pose.translation += Eigen::Vector3d(0.3, -0.05, -0.7);
-  pose.rotation[body::kPelvis] = about(35, Eigen::Vector3d::UnitY()) * about(10, Eigen::Vector3d::UnitX());
+  pose.rotation[body::kPelvis] =
+      about(35, Eigen::Vector3d::UnitY()) * about(10, Eigen::Vector3d::UnitX());
   pose.rotation[body::kLeftHip] = about(-40, Eigen::Vector3d::UnitX());
   pose.rotation[body::kLeftKnee] = about(50, Eigen::Vector3d::UnitX());
   pose.rotation[body::kRightHip] = about(25, Eigen::Vector3d::UnitX());
   pose.rotation[body::kRightAnkle] = about(-15, Eigen::Vector3d::UnitX());
-  pose.rotation[body::kSpine2] = about(-20, Eigen::Vector3d::UnitY()) * about(8, Eigen::Vector3d::UnitZ());
+  pose.rotation[body::kSpine2] =
+      about(-20, Eigen::Vector3d::UnitY()) * about(8, Eigen::Vector3d::UnitZ());
   pose.rotation[body::kLeftShoulder] =
       about(-70, Eigen::Vector3d::UnitZ()) * about(40, Eigen::Vector3d::UnitY());
   pose.rotation[body::kLeftElbow] = about(90, -Eigen::Vector3d::UnitY());

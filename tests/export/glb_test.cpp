@@ -57,11 +57,15 @@ ParsedGlb parseGlb(const std::string& bytes) {
 
 int componentSize(int component_type) {
   switch (component_type) {
-    case 5121: return 1;
-    case 5123: return 2;
+    case 5121:
+      return 1;
+    case 5123:
+      return 2;
     case 5125:
-    case 5126: return 4;
-    default: throw std::runtime_error("unexpected componentType");
+    case 5126:
+      return 4;
+    default:
+      throw std::runtime_error("unexpected componentType");
   }
 }
 
@@ -109,7 +113,9 @@ std::vector<double> readAccessor(const ParsedGlb& glb, int index) {
   return out;
 }
 
-Eigen::Vector3d vec3(const json& j) { return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()}; }
+Eigen::Vector3d vec3(const json& j) {
+  return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
+}
 
 // World matrices of the 24 joint nodes, from their TRS and the hierarchy.
 body::JointArray<Eigen::Matrix4d> nodeWorldMatrices(const json& nodes) {
@@ -201,7 +207,8 @@ TEST(Glb, MeshAttributesAreTheRestMesh) {
   const json& primitive = glb.document["meshes"][0]["primitives"][0];
   const json& attributes = primitive["attributes"];
   for (const char* name : {"POSITION", "NORMAL", "JOINTS_0", "WEIGHTS_0"})
-    EXPECT_EQ(glb.document["accessors"][attributes[name].get<int>()]["count"].get<Eigen::Index>(), V)
+    EXPECT_EQ(glb.document["accessors"][attributes[name].get<int>()]["count"].get<Eigen::Index>(),
+              V)
         << name;
 
   const json& position_accessor = glb.document["accessors"][attributes["POSITION"].get<int>()];
@@ -298,8 +305,9 @@ TEST(Glb, WoodMaterialsAndDarkerJointSpheres) {
   for (const body::Primitive& p : body::buildPrimitiveBody(c.shape).primitives)
     if (p.joint >= 0) spheres.primitives.push_back(p);
   const auto sphere_mesh = body::restMesh(spheres, body::Skeleton::fromShape(c.shape));
-  EXPECT_EQ(glb.document["accessors"][primitives[1]["indices"].get<int>()]["count"].get<Eigen::Index>(),
-            3 * sphere_mesh.triangles.rows());
+  EXPECT_EQ(
+      glb.document["accessors"][primitives[1]["indices"].get<int>()]["count"].get<Eigen::Index>(),
+      3 * sphere_mesh.triangles.rows());
 
   GlbOptions one_material;
   one_material.darker_joint_spheres = false;

@@ -24,10 +24,11 @@ namespace {
 using nlohmann::json;
 using namespace mannequin;
 
-json vec3(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+json vec3(const Eigen::Vector3d& v) {
+  return {v.x(), v.y(), v.z()};
+}
 
-json writeCase(const std::filesystem::path& folder,
-               const exporter::testing::NamedPose& c) {
+json writeCase(const std::filesystem::path& folder, const exporter::testing::NamedPose& c) {
   const std::string glb = c.name + ".glb", bvh = c.name + ".bvh";
   exporter::writeGlb((folder / glb).string(), c.pose, c.shape);
   exporter::writeBvh((folder / bvh).string(), c.pose, c.shape);
