@@ -1,0 +1,76 @@
+#include "mannequin/sketch/sketch_file.h"
+
+#include <algorithm>
+#include <cctype>
+#include <fstream>
+#include <string>
+
+#include "mannequin/core/error.h"
+#include "mannequin/sketch/sketch_json.h"
+#include "mannequin/sketch/svg.h"
+
+namespace mannequin::sketch {
+
+namespace {
+
+constexpr std::size_t kMaxFileBytes = 64u << 20;  // as SvgReadOptions::max_bytes
+
+std::string lowerExtension(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext;
+}
+
+}  // namespace
+
+Sketch readSketchText(std::string_view text, std::string_view source) {
+  std::size_t i = text.starts_with("\xEF\xBB\xBF") ? 3 : 0;
+  while (i < text.size() && std::isspace(static_cast<unsigned char>(text[i]))) ++i;
+  if (i < text.size() && text[i] == '<') {
+    try {
+      return readSvg(text);
+    } catch (const InputError& e) {
+      throw InputError(std::string(source) + ": " + e.what());
+    }
+  }
+  if (i < text.size() && text[i] == '{') return readSketchJson(text, source);
+  throw InputError(std::string(source) +
+                   ": not a sketch: expected SVG (starting with '<') or sketch JSON (starting "
+                   "with '{')");
+}
+
+Sketch readSketchFile(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path.string() + ": cannot open the file");
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  if (size < 0) throw InputError(path.string() + ": cannot read the file");
+  if (static_cast<std::size_t>(size) > kMaxFileBytes) {
+    throw InputError(path.string() + ": the file is larger than " + std::to_string(kMaxFileBytes) +
+                     " bytes");
+  }
+  in.seekg(0);
+  std::string text(static_cast<std::size_t>(size), '\0');
+  in.read(text.data(), size);
+  return readSketchText(text, path.string());
+}
+
+void writeSketchFile(const std::filesystem::path& path, const Sketch& sketch) {
+  const std::string ext = lowerExtension(path);
+  std::string text;
+  if (ext == ".svg") {
+    text = writeSvg(sketch);
+  } else if (ext == ".json") {
+    validateSketch(sketch, path.string());
+    text = writeSketchJson(sketch);
+  } else {
+    throw InputError(path.string() + ": unknown sketch format \"" + ext + "\" (use .svg or .json)");
+  }
+  std::ofstream file(path, std::ios::binary);
+  if (!file) throw InputError(path.string() + ": cannot write the file");
+  file << text;
+  if (!file.flush()) throw InputError(path.string() + ": cannot write the file");
+}
+
+}  // namespace mannequin::sketch
