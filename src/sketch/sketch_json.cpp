@@ -193,7 +193,7 @@ Sketch readSketchJson(std::string_view text, std::string_view source) {
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     throw InputError(where + ": not valid JSON: " + e.what());
   }
   return sketchFromJson(j, source);
