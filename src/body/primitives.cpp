@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "mannequin/core/error.h"
@@ -200,12 +201,12 @@ PrimitiveBody buildPrimitiveBody(const BodyShape& shape, const PrimitiveOptions&
     b.cylinder(BodyPart::kLowerTorso, kPelvis, hip_level, up(kSpine1, 0.015), 0.098 * H * hw * g,
                0.066 * H * g * std::sqrt(hw), 0.88 / hw, X);
     b.ellipsoid(BodyPart::kLowerTorso, kSpine1, up(kSpine1, 0.040), Eigen::Matrix3d::Identity(),
-                H * g * Eigen::Vector3d(0.084, 0.048, 0.058));
-    b.cylinder(BodyPart::kUpperTorso, kSpine3, up(kSpine2, -0.005), neck_level, 0.090 * H * g,
-               0.060 * H * g, 1.22 * sw, X);
+                H * g * Eigen::Vector3d(0.074, 0.046, 0.054));
+    b.cylinder(BodyPart::kUpperTorso, kSpine3, up(kSpine2, -0.005), neck_level, 0.078 * H * g,
+               0.058 * H * g, 1.15 * sw, X);
   } else {
     b.cylinder(BodyPart::kUpperTorso, kSpine2, hip_level, neck_level, 0.098 * H * hw * g,
-               0.066 * H * g, 1.12 * sw / hw, X);
+               0.066 * H * g, 0.92 * sw / hw, X);
   }
 
   for (int side : {+1, -1}) {
@@ -338,6 +339,31 @@ bool containsPoint(const PosedPrimitive& posed, const Eigen::Vector3d& point, do
     }
   }
   return false;
+}
+
+double lowestPoint(const std::vector<PosedPrimitive>& primitives) {
+  double lowest = std::numeric_limits<double>::infinity();
+  for (const PosedPrimitive& pp : primitives) {
+    const Primitive& p = *pp.primitive;
+    // Support function in -y: the primitive frame's axes as seen along world y.
+    const Eigen::Vector3d up = pp.world.linear().row(1).transpose();  // world y of each local axis
+    switch (p.kind) {
+      case PrimitiveKind::kSphere:
+        lowest = std::min(lowest, pp.world.translation().y() - p.radii.x());
+        break;
+      case PrimitiveKind::kEllipsoid:
+        lowest = std::min(lowest, pp.world.translation().y() - up.cwiseProduct(p.radii).norm());
+        break;
+      case PrimitiveKind::kTaperedCylinder:
+        for (double v : {0.0, 1.0}) {
+          const double s = 1 + (p.taper - 1) * v;
+          const double centre = (pp.world * Eigen::Vector3d(0, v * p.length, 0)).y();
+          lowest = std::min(lowest, centre - s * std::hypot(p.radii.x() * up.x(), p.radii.z() * up.z()));
+        }
+        break;
+    }
+  }
+  return lowest;
 }
 
 double surfaceArea(const Primitive& p) {

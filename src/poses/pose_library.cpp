@@ -163,9 +163,10 @@ const KeyPose& builtinPose(std::string_view name) {
 body::Pose groundPose(const body::Pose& pose, const body::BodyShape& shape) {
   body::Pose out = pose;
   out.translation.setZero();
-  const body::Mesh mesh = body::posedMesh(body::buildPrimitiveBody(shape), body::Skeleton::fromShape(shape),
-                                          out, body::MeshOptions{12, 8});
-  out.translation = Eigen::Vector3d(0.0, -mesh.vertices.col(1).minCoeff(), 0.0);
+  const body::PrimitiveBody primitives = body::buildPrimitiveBody(shape);
+  const double lowest = body::lowestPoint(
+      body::posePrimitives(primitives, body::forwardKinematics(body::Skeleton::fromShape(shape), out)));
+  out.translation = Eigen::Vector3d(0.0, -lowest, 0.0);
   return out;
 }
 

@@ -140,6 +140,15 @@ TEST(Primitives, SurfaceSamplingIsUniformByArea) {
   EXPECT_NEAR(surfaceArea(cyl), 2 * M_PI * 0.1 * 0.5 + 2 * M_PI * 0.01, 1e-3);
 }
 
+TEST(Primitives, LowestPointIsTheSupportOfTheSurfaces) {
+  const Fixture f;
+  const auto posed = posePrimitives(f.body, forwardKinematics(f.skeleton, somePose()));
+  const double lowest = lowestPoint(posed);
+  const Mesh fine = posedMesh(f.body, f.skeleton, somePose(), MeshOptions{96, 64});
+  EXPECT_GE(fine.vertices.col(1).minCoeff(), lowest - 1e-9);
+  EXPECT_LT(fine.vertices.col(1).minCoeff(), lowest + 5e-4);
+}
+
 TEST(Mesh, SameVertexCountForEveryPoseAndShape) {
   const Fixture f;
   const Mesh rest = restMesh(f.body, f.skeleton);

@@ -99,6 +99,10 @@ std::optional<RayHit> intersectRay(const std::vector<PosedPrimitive>& primitives
 bool containsPoint(const PosedPrimitive& primitive, const Eigen::Vector3d& point,
                    double margin = 0.0);
 
+// The lowest world y over all primitives' surfaces (metres): where the floor
+// touches a grounded mannequin.
+double lowestPoint(const std::vector<PosedPrimitive>& primitives);
+
 // Surface area of a primitive (metres^2); caps included.
 double surfaceArea(const Primitive& primitive);
 

@@ -1,0 +1,154 @@
+#include "mannequin/synth/pose_sampler.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "mannequin/poses/pose_library.h"
+
+namespace mannequin::synth {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+bool isTrunk(int j) {
+  return j == body::kSpine1 || j == body::kSpine2 || j == body::kSpine3 || j == body::kNeck ||
+         j == body::kHead;
+}
+
+// Bones whose primitives may touch: the same bone, parent and child, the
+// trunk pieces among themselves, and the hips with the lower trunk.
+bool adjacentBones(int a, int b) {
+  if (a == b || body::jointParent(a) == b || body::jointParent(b) == a) return true;
+  auto trunk = [](int j) { return j == body::kPelvis || j == body::kSpine1 || j == body::kSpine2 || j == body::kSpine3 || j == body::kNeck; };
+  if (trunk(a) && trunk(b)) return true;
+  auto hip = [](int j) { return j == body::kLeftHip || j == body::kRightHip; };
+  return (hip(a) && b == body::kSpine1) || (hip(b) && a == body::kSpine1);
+}
+
+body::Pose perturb(const body::Pose& pose, const PoseSamplerOptions& o, std::mt19937_64& rng) {
+  std::normal_distribution<double> normal(0.0, 1.0);
+  body::Pose out = pose;
+  for (int j = 1; j < body::kJointCount; ++j) {
+    const double sigma = (isTrunk(j) ? o.spine_sigma_deg : o.perturb_sigma_deg) * kDeg;
+    body::AnatomicalAngles a = body::toAnatomical(j, pose.rotation[j]);
+    a.flexion += sigma * normal(rng);
+    a.abduction += sigma * normal(rng);
+    a.twist += 0.6 * sigma * normal(rng);
+    out.rotation[j] = body::clampJointToLimits(j, body::fromAnatomical(j, a));
+  }
+  return out;
+}
+
+body::Pose uniformPose(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  body::Pose pose;
+  for (int j = 1; j < body::kJointCount; ++j) {
+    const body::JointRange& r = body::jointRange(j);
+    for (int attempt = 0; attempt < 20; ++attempt) {
+      const body::AnatomicalAngles a{r.min_flexion + unit(rng) * (r.max_flexion - r.min_flexion),
+                                     r.min_abduction + unit(rng) * (r.max_abduction - r.min_abduction),
+                                     r.min_twist + unit(rng) * (r.max_twist - r.min_twist)};
+      pose.rotation[j] = body::fromAnatomical(j, a);
+      if (body::jointWithinLimits(j, pose.rotation[j])) break;
+      pose.rotation[j] = body::clampJointToLimits(j, pose.rotation[j]);
+    }
+  }
+  return pose;
+}
+
+body::BodyShape sampleShape(double sigma, std::mt19937_64& rng) {
+  std::normal_distribution<double> normal(0.0, 1.0);
+  auto factor = [&](double lo, double hi) { return std::clamp(1.0 + sigma * normal(rng), lo, hi); };
+  body::BodyShape s;
+  s.stature = std::clamp(1.75 * (1.0 + sigma * normal(rng)), 1.55, 1.95);
+  s.arm_length = factor(0.9, 1.1);
+  s.leg_length = factor(0.9, 1.1);
+  s.shoulder_width = factor(0.9, 1.1);
+  s.hip_width = factor(0.9, 1.1);
+  s.head_size = factor(0.9, 1.1);
+  s.girth = std::clamp(1.0 + 2 * sigma * normal(rng), 0.85, 1.25);
+  return s;
+}
+
+}  // namespace
+
+bool PoseSamplerOptions::isValid(std::string* why) const {
+  auto fail = [&](const char* m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (key_share < 0 || blend_share < 0 || key_share + blend_share > 1) {
+    return fail("pose sampler: key_share and blend_share must be >= 0 with a sum <= 1");
+  }
+  if (mirror_probability < 0 || mirror_probability > 1) return fail("pose sampler: mirror_probability must be in [0, 1]");
+  if (perturb_sigma_deg < 0 || spine_sigma_deg < 0 || shape_sigma < 0 || shape_sigma > 0.1) {
+    return fail("pose sampler: sigmas must be >= 0 (shape_sigma <= 0.1)");
+  }
+  if (max_attempts < 1) return fail("pose sampler: max_attempts must be >= 1");
+  return true;
+}
+
+bool primitivesInterpenetrate(const std::vector<body::PosedPrimitive>& primitives) {
+  // Sample points along each limb cylinder's axis; a point deep inside a
+  // primitive of a non-adjacent bone is an interpenetration.
+  for (const body::PosedPrimitive& a : primitives) {
+    const body::Primitive& pa = *a.primitive;
+    if (pa.kind != body::PrimitiveKind::kTaperedCylinder && pa.kind != body::PrimitiveKind::kEllipsoid) continue;
+    for (int k = 0; k < 5; ++k) {
+      const double v = (k + 0.5) / 5.0;
+      const Eigen::Vector3d p = pa.kind == body::PrimitiveKind::kTaperedCylinder
+                                    ? a.world * Eigen::Vector3d(0, v * pa.length, 0)
+                                    : a.world * Eigen::Vector3d(0, (v - 0.5) * pa.radii.y(), 0);
+      for (const body::PosedPrimitive& b : primitives) {
+        if (adjacentBones(pa.bone, b.primitive->bone)) continue;
+        if (body::containsPoint(b, p, -0.01)) return true;
+      }
+    }
+  }
+  return false;
+}
+
+SampledBody samplePose(const PoseSamplerOptions& o, std::mt19937_64& rng) {
+  const auto& library = poses::builtinPoses();
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::uniform_int_distribution<size_t> pick(0, library.size() - 1);
+  SampledBody out;
+  out.shape = sampleShape(o.shape_sigma, rng);
+  const body::PrimitiveBody primitives = body::buildPrimitiveBody(out.shape);
+  const body::Skeleton skeleton = body::Skeleton::fromShape(out.shape);
+  for (int attempt = 0; attempt < o.max_attempts; ++attempt) {
+    const double mode = unit(rng);
+    body::Pose pose;
+    if (mode < o.key_share) {
+      const poses::KeyPose& k = library[pick(rng)];
+      pose = perturb(k.pose, o, rng);
+      out.source = k.name;
+    } else if (mode < o.key_share + o.blend_share) {
+      const poses::KeyPose& a = library[pick(rng)];
+      const poses::KeyPose& b = library[pick(rng)];
+      const double t = unit(rng);
+      for (int j = 0; j < body::kJointCount; ++j) pose.rotation[j] = a.pose.rotation[j].slerp(t, b.pose.rotation[j]);
+      pose = perturb(pose, o, rng);
+      out.source = a.name + "+" + b.name;
+    } else {
+      pose = uniformPose(rng);
+      out.source = "uniform";
+    }
+    if (unit(rng) < o.mirror_probability) {
+      pose = body::mirrorPose(pose);
+      out.source += " (mirrored)";
+    }
+    out.pose = body::clampToLimits(pose);
+    out.pose.translation.setZero();
+    const auto posed = body::posePrimitives(primitives, body::forwardKinematics(skeleton, out.pose));
+    if (!primitivesInterpenetrate(posed) || attempt + 1 == o.max_attempts) {
+      out.pose.translation = Eigen::Vector3d(0, -body::lowestPoint(posed), 0);
+      out.attempts = attempt + 1;
+      break;
+    }
+  }
+  return out;
+}
+
+}  // namespace mannequin::synth
