@@ -125,7 +125,8 @@ Rasterizer::Rasterizer(const RasterOptions& options) : options_(options) {
   if (!options.IsValid(&why)) throw InputError("raster options: " + why);
   surface_ = std::make_unique<Surface>(options.size);
   cairo_t* cr = surface_->cr;
-  cairo_set_antialias(cr, CAIRO_ANTIALIAS_GRAY);
+  cairo_set_antialias(
+      cr, options.antialias == Antialias::kFast ? CAIRO_ANTIALIAS_FAST : CAIRO_ANTIALIAS_GRAY);
   cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
   cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
   cairo_set_line_width(cr, options.line_width);

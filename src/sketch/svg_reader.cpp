@@ -242,7 +242,10 @@ class SvgReader {
       throw InputError("SVG: the file is larger than " + std::to_string(options_.max_bytes) +
                        " bytes (the reader's limit)");
     }
-    if (text_.find("style") != std::string_view::npos) collectStyleSheets();
+    if (text_.find("<style") != std::string_view::npos ||
+        text_.find(":style") != std::string_view::npos) {
+      collectStyleSheets();
+    }
     detail::XmlReader xml(text_, limits_);
     std::vector<Context> stack;
     int line = 1;
@@ -526,7 +529,8 @@ class SvgReader {
     if (const std::string* transform = event.attribute("transform")) {
       c.transform = c.transform * detail::parseTransformList(*transform);
     }
-    if (isShape(tag) && c.stroke_paint && c.stroke_opacity > 0.0 && c.visible) {
+    if (isShape(tag) && c.stroke_paint && c.stroke_opacity > 0.0 && c.stroke_width > 0.0 &&
+        c.visible) {
       readShape(event, tag, c);
     }
     return c;

@@ -351,6 +351,7 @@ TEST(SvgStroke, InheritanceAndCascade) {
   // style beats the presentation attribute.
   EXPECT_EQ(count("<path stroke=\"none\" style=\"stroke:red\" d=\"M0 0 L1 1\"/>"), 1u);
   EXPECT_EQ(count("<path stroke=\"black\" stroke-opacity=\"0\" d=\"M0 0 L1 1\"/>"), 0u);
+  EXPECT_EQ(count("<path stroke=\"black\" stroke-width=\"0\" d=\"M0 0 L1 1\"/>"), 0u);
   EXPECT_EQ(count("<g display=\"none\"><path stroke=\"black\" d=\"M0 0 L1 1\"/></g>"), 0u);
   EXPECT_EQ(count("<g visibility=\"hidden\"><path stroke=\"black\" d=\"M0 0 L1 1\"/></g>"), 0u);
   EXPECT_EQ(count("<g visibility=\"hidden\"><path visibility=\"visible\" stroke=\"black\" d=\"M0 0 "

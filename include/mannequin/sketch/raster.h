@@ -37,10 +37,17 @@
 
 namespace mannequin::sketch {
 
+// Cairo's two anti-aliasing rasterisers. kFast takes 4 x 4 coverage samples
+// per pixel (17 grey levels) and is about twice as fast as kExact, which
+// computes each pixel's covered area (256 levels). A model must be trained
+// and run with the same choice.
+enum class Antialias { kFast, kExact };
+
 struct RasterOptions {
   int size = 128;           // the raster is size x size pixels; 8 .. 4096
   double margin = 0.08;     // blank border on each side, fraction of size; 0 .. 0.45
   double line_width = 1.5;  // raster pixels; 0.1 .. size / 4
+  Antialias antialias = Antialias::kFast;
 
   bool IsValid(std::string* why) const;
 };
