@@ -1,0 +1,490 @@
+#include "mannequin/kinematics/ik_solver.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include <Eigen/Cholesky>
+
+#include "mannequin/body/joint_limits.h"
+#include "mannequin/core/error.h"
+#include "mannequin/kinematics/ik_jacobian.h"
+
+namespace mannequin::kinematics {
+namespace {
+
+bool fail(std::string* why, const std::string& message) {
+  if (why) *why = message;
+  return false;
+}
+
+bool positiveFinite(double v) {
+  return std::isfinite(v) && v > 0;
+}
+
+double tolerance(const IkOptions& options, const IkGoal& goal) {
+  switch (goal.kind) {
+    case GoalKind::kPosition:
+      return options.position_tolerance;
+    case GoalKind::kOrientation:
+      return options.orientation_tolerance;
+    case GoalKind::kImagePoint:
+      return options.image_tolerance;
+  }
+  return 0.0;
+}
+
+}  // namespace
+
+bool IkOptions::isValid(std::string* why) const {
+  if (max_iterations < 1) return fail(why, "IkOptions.max_iterations must be >= 1");
+  if (restarts < 0) return fail(why, "IkOptions.restarts must be >= 0");
+  const struct {
+    const char* name;
+    double value;
+  } positive[] = {{"position_tolerance", position_tolerance},
+                  {"orientation_tolerance", orientation_tolerance},
+                  {"image_tolerance", image_tolerance},
+                  {"regularization", regularization},
+                  {"translation_regularization", translation_regularization},
+                  {"initial_damping", initial_damping},
+                  {"min_damping", min_damping},
+                  {"max_damping", max_damping},
+                  {"max_step", max_step},
+                  {"function_tolerance", function_tolerance}};
+  for (const auto& p : positive) {
+    if (!positiveFinite(p.value)) {
+      return fail(why, std::string("IkOptions.") + p.name + " = " + std::to_string(p.value) +
+                           " must be a finite number > 0");
+    }
+  }
+  if (!(min_damping <= initial_damping && initial_damping <= max_damping)) {
+    return fail(why, "IkOptions: need min_damping <= initial_damping <= max_damping");
+  }
+  return true;
+}
+
+bool IkProblem::isValid(std::string* why) const {
+  for (size_t i = 0; i < goals.size(); ++i) {
+    std::string goal_why;
+    if (!goals[i].isValid(&goal_why)) {
+      return fail(why, "goal " + std::to_string(i) + " (" + goal_why + ")");
+    }
+  }
+  if (reference) {
+    bool finite = reference->translation.allFinite();
+    for (const Eigen::Quaterniond& q : reference->rotation) {
+      finite = finite && q.coeffs().allFinite() && q.norm() > 1e-9;
+    }
+    if (!finite) return fail(why, "reference pose: rotations must be nonzero and finite");
+  }
+  return true;
+}
+
+struct IkSolver::Impl {
+  body::Skeleton skeleton;
+  IkOptions options;
+
+  // Buffers kept across solves (resized only when the problem's size changes).
+  IkDofLayout layout;
+  Eigen::VectorXd residual, trial_residual;  // m
+  Eigen::VectorXd row_weight;                // m: each goal's weight on its rows
+  Eigen::MatrixXd jacobian;                  // m x n, unknowns along dofAxis()
+  Eigen::VectorXd rho;                       // n: regularisation weight per unknown
+  Eigen::VectorXd deviation;                 // n: d, from the reference
+  Eigen::VectorXd h;                         // n: -rho d
+
+  // The step is solved in a per-joint orthonormal basis of each ball joint's
+  // three unknowns whose last held[j] directions are held (may not move in
+  // this trial): the directions in which the limits cut the previous trial.
+  body::JointArray<Eigen::Matrix3d> basis;
+  body::JointArray<int> held;
+  Eigen::MatrixXd basis_jacobian;    // m x n: J with each ball joint's block times its basis
+  Eigen::VectorXd basis_h;           // n
+  Eigen::VectorXd damping_inverse;   // n: D^-1, 0 for held unknowns
+  Eigen::VectorXd basis_step, step;  // n
+  Eigen::MatrixXd scaled_jacobian;   // m x n: J D^-1
+  Eigen::MatrixXd small_system;      // m x m: W^-1 + J D^-1 J^T
+  Eigen::MatrixXd normal_system;     // n x n: J^T W J + D
+  Eigen::VectorXd rhs_small, rhs_normal;
+  Eigen::LLT<Eigen::MatrixXd> small_llt, normal_llt;
+  body::JointArray<Eigen::Vector3d> hinge_axis;  // flexion axis of hinge unknowns
+  // Limits the current pose sits on (findActiveLimits).
+  body::JointArray<std::array<Eigen::Vector3d, 2>> active_normal;
+  body::JointArray<int> active_count{};
+  body::JointArray<std::array<int, 1>> limit_side{};
+  static constexpr double kOnLimit = 1e-7;  // radians: "on the limit"
+
+  double cost(const body::Pose& pose, const body::Pose& reference, const Eigen::VectorXd& r) const {
+    double c = (row_weight.array() * r.array().square()).sum();
+    if (layout.translation >= 0) {
+      c += options.translation_regularization *
+           (pose.translation - reference.translation).squaredNorm();
+    }
+    for (int j = 0; j < body::kJointCount; ++j) {
+      if (layout.count[j] == 0) continue;
+      const Eigen::Vector3d v =
+          body::quaternionToAxisAngle(reference.rotation[j].conjugate() * pose.rotation[j]);
+      c += options.regularization *
+           (layout.count[j] == 1 ? std::pow(v.dot(hinge_axis[j]), 2) : v.squaredNorm());
+    }
+    return c;
+  }
+
+  void computeDeviation(const body::Pose& pose, const body::Pose& reference) {
+    if (layout.translation >= 0) {
+      deviation.segment<3>(layout.translation) = pose.translation - reference.translation;
+    }
+    for (int j = 0; j < body::kJointCount; ++j) {
+      if (layout.count[j] == 0) continue;
+      const Eigen::Vector3d v =
+          body::quaternionToAxisAngle(reference.rotation[j].conjugate() * pose.rotation[j]);
+      if (layout.count[j] == 1) {
+        deviation[layout.first[j]] = v.dot(hinge_axis[j]);
+      } else {
+        deviation.segment<3>(layout.first[j]) = v;
+      }
+    }
+    h = -(rho.array() * deviation.array()).matrix();
+  }
+
+  void releaseAll() {
+    for (int j = 0; j < body::kJointCount; ++j) {
+      basis[j].setIdentity();
+      held[j] = 0;
+    }
+  }
+
+  // Holds joint j's unknowns along `direction` (local frame) from now on in this trial.
+  void hold(int j, const Eigen::Vector3d& direction) {
+    if (layout.count[j] == 1) {
+      held[j] = 1;
+      return;
+    }
+    if (held[j] >= 3) return;
+    // Directions already held are the last held[j] columns; orthogonalise against them.
+    Eigen::Vector3d d = direction;
+    for (int c = 3 - held[j]; c < 3; ++c) d -= basis[j].col(c).dot(d) * basis[j].col(c);
+    if (d.norm() < 1e-9 * std::max(1.0, direction.norm())) return;
+    d.normalize();
+    Eigen::Matrix3d b;
+    int column = 2 - held[j];  // the new held direction goes just before the old ones
+    for (int c = column + 1; c < 3; ++c) b.col(c) = basis[j].col(c);
+    b.col(column) = d;
+    // Complete the free columns with Gram-Schmidt over the unit vectors.
+    int free_column = 0;
+    for (int k = 0; k < 3 && free_column < column; ++k) {
+      Eigen::Vector3d e = Eigen::Vector3d::Unit(k);
+      for (int c = column; c < 3; ++c) e -= b.col(c).dot(e) * b.col(c);
+      for (int c = 0; c < free_column; ++c) e -= b.col(c).dot(e) * b.col(c);
+      if (e.norm() > 1e-6) b.col(free_column++) = e.normalized();
+    }
+    basis[j] = b;
+    ++held[j];
+  }
+
+  // dq = (J^T W J + D)^-1 (J^T W e + h), e = -r, in the current bases.
+  void solveStep(double lambda2) {
+    const int m = static_cast<int>(residual.size());
+    const int n = layout.size;
+    basis_jacobian = jacobian;
+    basis_h = h;
+    damping_inverse = (rho.array() + lambda2).inverse();
+    for (int j = 0; j < body::kJointCount; ++j) {
+      const int f = layout.first[j];
+      if (layout.count[j] == 3) {
+        basis_jacobian.middleCols<3>(f) = jacobian.middleCols<3>(f) * basis[j];
+        basis_h.segment<3>(f) = basis[j].transpose() * h.segment<3>(f);
+        for (int c = 3 - held[j]; c < 3; ++c) damping_inverse[f + c] = 0.0;
+      } else if (layout.count[j] == 1 && held[j] > 0) {
+        damping_inverse[f] = 0.0;
+      }
+    }
+    if (m <= n) {
+      scaled_jacobian = basis_jacobian * damping_inverse.asDiagonal();
+      small_system.noalias() = scaled_jacobian * basis_jacobian.transpose();
+      small_system.diagonal() += row_weight.cwiseInverse();
+      rhs_small = -residual;
+      rhs_small.noalias() -= scaled_jacobian * basis_h;
+      small_llt.compute(small_system);
+      rhs_small = small_llt.solve(rhs_small);
+      basis_step = basis_h;
+      basis_step.noalias() += basis_jacobian.transpose() * rhs_small;
+      basis_step.array() *= damping_inverse.array();
+    } else {
+      normal_system.noalias() =
+          basis_jacobian.transpose() * row_weight.asDiagonal() * basis_jacobian;
+      rhs_normal = basis_h;
+      rhs_normal.noalias() -= basis_jacobian.transpose() * (row_weight.asDiagonal() * residual);
+      for (int i = 0; i < n; ++i) {
+        if (damping_inverse[i] == 0.0) {
+          normal_system.row(i).setZero();
+          normal_system.col(i).setZero();
+          normal_system(i, i) = 1.0;
+          rhs_normal[i] = 0.0;
+        } else {
+          normal_system(i, i) += 1.0 / damping_inverse[i];
+        }
+      }
+      normal_llt.compute(normal_system);
+      basis_step = normal_llt.solve(rhs_normal);
+    }
+    step = basis_step;
+    for (int j = 0; j < body::kJointCount; ++j) {
+      if (layout.count[j] == 3) {
+        step.segment<3>(layout.first[j]) = basis[j] * basis_step.segment<3>(layout.first[j]);
+      }
+    }
+  }
+
+  // Scales the step so that no joint turns (and the root moves) more than max_step.
+  void capStep() {
+    double largest = 0.0;
+    if (layout.translation >= 0) largest = step.segment<3>(layout.translation).norm();
+    for (int j = 0; j < body::kJointCount; ++j) {
+      if (layout.count[j] == 0) continue;
+      largest = std::max(largest, step.segment(layout.first[j], layout.count[j]).norm());
+    }
+    if (largest > options.max_step) step *= options.max_step / largest;
+  }
+
+  // The step applied and every moved joint clamped into its range.
+  void takeStep(const body::Pose& pose, body::Pose* trial) const {
+    *trial = applyStep(pose, layout, step);
+    for (int j = 0; j < body::kJointCount; ++j) {
+      if (layout.count[j] > 0) trial->rotation[j] = body::clampJointToLimits(j, trial->rotation[j]);
+    }
+  }
+
+  // Active-set step: for every joint on the boundary of its range whose step
+  // would push it out, hold the outward normal direction and solve again, so
+  // the joint slides along its limit and the rest of the chain takes up the
+  // motion the limit refuses. Returns true if it held a new direction.
+  bool holdPushedLimits() {
+    bool newly_held = false;
+    for (int j = 0; j < body::kJointCount; ++j) {
+      const int f = layout.first[j];
+      if (layout.count[j] == 1) {
+        if (held[j] == 0 && step[f] * limit_side[j][0] > 0) {
+          held[j] = 1;
+          newly_held = true;
+        }
+        continue;
+      }
+      if (layout.count[j] != 3) continue;
+      for (int c = 0; c < active_count[j]; ++c) {
+        const Eigen::Vector3d& normal = active_normal[j][c];
+        if (normal.dot(step.segment<3>(f)) <= 1e-12 * normal.norm()) continue;
+        const int before = held[j];
+        hold(j, normal);
+        newly_held = newly_held || held[j] > before;
+      }
+    }
+    return newly_held;
+  }
+
+  // Outward normals (in the joint's local step coordinates) of the limits a
+  // joint's current rotation sits on: twist at an end of its interval, swing
+  // on its superellipse. For hinges, the end it sits at (-1, +1 or 0).
+  void findActiveLimits(const body::Pose& pose) {
+    for (int j = 0; j < body::kJointCount; ++j) {
+      active_count[j] = 0;
+      limit_side[j][0] = 0;
+      if (layout.count[j] == 0) continue;
+      const body::JointRange& range = body::jointRange(j);
+      if (!range.limited) continue;
+      const Eigen::Quaterniond& q = pose.rotation[j];
+      const body::AnatomicalAngles angles = body::toAnatomical(j, q);
+      if (layout.count[j] == 1) {
+        if (angles.flexion <= range.min_flexion + kOnLimit) limit_side[j][0] = -1;
+        if (angles.flexion >= range.max_flexion - kOnLimit) limit_side[j][0] = +1;
+        continue;
+      }
+      Eigen::Vector3d anatomical_normal[2];
+      int count = 0;
+      if (angles.twist >= range.max_twist - kOnLimit) anatomical_normal[count++] = {0, 0, 1};
+      if (angles.twist <= range.min_twist + kOnLimit) anatomical_normal[count++] = {0, 0, -1};
+      const double F = angles.flexion >= 0 ? range.max_flexion : -range.min_flexion;
+      const double A = angles.abduction >= 0 ? range.max_abduction : -range.min_abduction;
+      if (F > 0 && A > 0 && count < 2) {
+        const double p = range.exponent;
+        const double uf = std::abs(angles.flexion) / F, ua = std::abs(angles.abduction) / A;
+        if (std::pow(uf, p) + std::pow(ua, p) >= 1.0 - 1e-6) {
+          anatomical_normal[count++] = {
+              std::copysign(p * std::pow(uf, p - 1) / F, angles.flexion),
+              std::copysign(p * std::pow(ua, p - 1) / A, angles.abduction), 0.0};
+        }
+      }
+      if (count == 0) continue;
+      // d(flexion, abduction, twist) / d(local step), by forward differences.
+      Eigen::Matrix3d d_angles;
+      constexpr double kStep = 1e-7;
+      for (int k = 0; k < 3; ++k) {
+        const body::AnatomicalAngles moved = body::toAnatomical(
+            j, q * body::axisAngleToQuaternion(kStep * Eigen::Vector3d::Unit(k)));
+        d_angles.col(k) =
+            Eigen::Vector3d(moved.flexion - angles.flexion, moved.abduction - angles.abduction,
+                            moved.twist - angles.twist) /
+            kStep;
+      }
+      for (int c = 0; c < count; ++c) {
+        active_normal[j][active_count[j]++] = d_angles.transpose() * anatomical_normal[c];
+      }
+    }
+  }
+
+  void fillErrors(const body::JointTransforms& fk, const std::vector<IkGoal>& goals,
+                  IkResult* result) const {
+    result->goal_errors.resize(goals.size());
+    result->converged = true;
+    for (size_t i = 0; i < goals.size(); ++i) {
+      result->goal_errors[i] = goalError(goals[i], fk);
+      if (result->goal_errors[i] > tolerance(options, goals[i])) result->converged = false;
+    }
+  }
+
+  IkResult solve(const body::Pose& start, const IkProblem& problem) {
+    std::string why;
+    if (!problem.isValid(&why)) throw InputError("IK problem: " + why);
+    const std::vector<IkGoal>& goals = problem.goals;
+    const body::Pose clamped_start = body::clampToLimits(start);
+    const body::Pose reference = problem.reference ? *problem.reference : clamped_start;
+
+    layout = IkDofLayout::forProblem(problem);
+    const int n = layout.size;
+    int m = 0;
+    for (const IkGoal& g : goals) m += g.residualSize();
+    row_weight.resize(m);
+    for (int row = 0; const IkGoal& g : goals) {
+      row_weight.segment(row, g.residualSize()).setConstant(g.weight);
+      row += g.residualSize();
+    }
+    rho.resize(n);
+    deviation.resize(n);
+    if (layout.translation >= 0) {
+      rho.segment<3>(layout.translation).setConstant(options.translation_regularization);
+    }
+    for (int j = 0; j < body::kJointCount; ++j) {
+      if (layout.count[j] == 0) continue;
+      rho.segment(layout.first[j], layout.count[j]).setConstant(options.regularization);
+      if (layout.count[j] == 1) hinge_axis[j] = body::jointAxes(j).flexion_axis;
+    }
+
+    IkResult best = descend(clamped_start, reference, goals);
+    // Restarts, only when the goals were not met: from the rest rotation of
+    // every moving joint, then from the middle of each one's range.
+    for (int restart = 1; restart <= options.restarts && !best.converged; ++restart) {
+      body::Pose seed = clamped_start;
+      for (int j = 0; j < body::kJointCount; ++j) {
+        if (layout.count[j] == 0 || !body::jointRange(j).limited) continue;
+        if (restart % 2 == 1) {
+          seed.rotation[j] = Eigen::Quaterniond::Identity();
+        } else {
+          const body::JointRange& r = body::jointRange(j);
+          seed.rotation[j] = body::clampJointToLimits(
+              j, body::fromAnatomical(j, {0.5 * (r.min_flexion + r.max_flexion),
+                                          0.5 * (r.min_abduction + r.max_abduction),
+                                          0.5 * (r.min_twist + r.max_twist)}));
+        }
+      }
+      IkResult candidate = descend(body::clampToLimits(seed), reference, goals);
+      candidate.iterations += best.iterations;
+      if (candidate.cost < best.cost) {
+        best = std::move(candidate);
+      } else {
+        best.iterations = candidate.iterations;
+      }
+    }
+    return best;
+  }
+
+  // Levenberg-Marquardt descent from `start` (within limits).
+  IkResult descend(const body::Pose& start, const body::Pose& reference,
+                   const std::vector<IkGoal>& goals) {
+    const int n = layout.size;
+    IkResult result;
+    result.pose = start;
+    body::JointTransforms fk = body::forwardKinematics(skeleton, result.pose);
+    goalResiduals(fk, goals, &residual);
+    double current_cost = cost(result.pose, reference, residual);
+    fillErrors(fk, goals, &result);
+    double lambda2 = options.initial_damping;
+    body::Pose trial;
+    constexpr int kHoldPasses = 4;  // re-solves per trial as the limits cut new directions
+
+    while (!result.converged && n > 0 && result.iterations < options.max_iterations) {
+      ++result.iterations;
+      linearizeGoals(fk, goals, layout, &residual, &jacobian);
+      computeDeviation(result.pose, reference);
+      findActiveLimits(result.pose);
+      bool accepted = false;
+      while (!accepted && lambda2 <= options.max_damping) {
+        releaseAll();
+        solveStep(lambda2);
+        for (int pass = 1; pass < kHoldPasses && holdPushedLimits(); ++pass) solveStep(lambda2);
+        capStep();
+        if (!(step.lpNorm<Eigen::Infinity>() > 1e-15)) break;  // nothing can move
+        takeStep(result.pose, &trial);
+        const body::JointTransforms trial_fk = body::forwardKinematics(skeleton, trial);
+        goalResiduals(trial_fk, goals, &trial_residual);
+        const double trial_cost = cost(trial, reference, trial_residual);
+        if (trial_cost < current_cost) {
+          accepted = true;
+          const double decrease = current_cost - trial_cost;
+          const double previous_cost = current_cost;
+          result.pose = trial;
+          fk = trial_fk;
+          std::swap(residual, trial_residual);
+          current_cost = trial_cost;
+          lambda2 = std::max(lambda2 * 0.1, options.min_damping);
+          fillErrors(fk, goals, &result);
+          if (decrease < options.function_tolerance * previous_cost) {
+            result.cost = current_cost;
+            return result;
+          }
+        } else {
+          lambda2 *= 10.0;
+        }
+      }
+      if (!accepted) break;
+    }
+    result.cost = current_cost;
+    fillErrors(fk, goals, &result);
+    return result;
+  }
+};
+
+IkSolver::IkSolver(const body::Skeleton& skeleton, const IkOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->skeleton = skeleton;
+  setOptions(options);
+}
+
+IkSolver::~IkSolver() = default;
+IkSolver::IkSolver(IkSolver&&) noexcept = default;
+IkSolver& IkSolver::operator=(IkSolver&&) noexcept = default;
+
+const body::Skeleton& IkSolver::skeleton() const {
+  return impl_->skeleton;
+}
+const IkOptions& IkSolver::options() const {
+  return impl_->options;
+}
+
+void IkSolver::setOptions(const IkOptions& options) {
+  std::string why;
+  if (!options.isValid(&why)) throw InputError(why);
+  impl_->options = options;
+}
+
+IkResult IkSolver::solve(const body::Pose& start, const IkProblem& problem) {
+  return impl_->solve(start, problem);
+}
+
+IkResult solveIk(const body::Skeleton& skeleton, const body::Pose& start, const IkProblem& problem,
+                 const IkOptions& options) {
+  IkSolver solver(skeleton, options);
+  return solver.solve(start, problem);
+}
+
+}  // namespace mannequin::kinematics
