@@ -2,6 +2,9 @@
 // wrong: never a crash, a hang or a silently wrong sketch.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <functional>
+#include <random>
 #include <string>
 
 #include "mannequin/core/error.h"
@@ -122,6 +125,35 @@ TEST(BadSvg, OverLargeInputIsRefused) {
   EXPECT_NE(
       messageOf([&] { readSvg(svgWith(std::string(200, ' ')), options); }).find("larger than"),
       std::string::npos);
+}
+
+// Every prefix of a real file, and the file with bytes overwritten, either
+// reads or throws InputError (run under ASan/UBSan by make test-asan).
+TEST(BadSvg, TruncatedAndCorruptedFilesNeverCrash) {
+  std::ifstream in(MANNEQUIN_SOURCE_DIR "/tests/sketch/data/illustrator_figure.svg");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_GT(text.size(), 500u);
+  int read = 0, refused = 0;
+  auto attempt = [&](const std::string& input) {
+    try {
+      readSvg(input);
+      ++read;
+    } catch (const InputError&) {
+      ++refused;
+    }
+  };
+  for (size_t n = 0; n < text.size(); ++n) attempt(text.substr(0, n));
+  std::mt19937 rng(5);
+  const std::string alphabet = "<>/=\"'&;#x0123456789.-eE MLCAZ[]!?";
+  for (int trial = 0; trial < 2000; ++trial) {
+    std::string corrupted = text;
+    for (int k = 0; k < 3; ++k)
+      corrupted[rng() % corrupted.size()] = alphabet[rng() % alphabet.size()];
+    attempt(corrupted);
+  }
+  EXPECT_EQ(read + refused, static_cast<int>(text.size()) + 2000);
+  EXPECT_GT(refused, static_cast<int>(text.size()) - 5);  // a prefix is not a whole document
+  EXPECT_GT(read, 0);
 }
 
 TEST(BadJson, EachGivesAClearInputError) {

@@ -71,15 +71,18 @@ double distanceToSegment(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
 }
 
 TEST(Raster, InvariantToScaleAndTranslation) {
-  RasterOptions options;
-  options.size = 128;
-  Rasterizer rasterizer(options);
-  RasterImage reference, other;
-  rasterizer.rasterize(figure(), reference);
-  for (const auto& [scale, shift] : std::vector<std::pair<double, Eigen::Vector2d>>{
-           {0.1, {3, 7}}, {10.0, {-500, 1200}}, {1.0, {250, -40}}, {0.01, {0.5, 0.25}}}) {
-    rasterizer.rasterize(transformed(figure(), scale, shift), other);
-    EXPECT_LT(maxDifference(reference, other), 0.01) << "scale " << scale;
+  for (const Antialias antialias : {Antialias::kFast, Antialias::kExact}) {
+    RasterOptions options;
+    options.size = 128;
+    options.antialias = antialias;
+    Rasterizer rasterizer(options);
+    RasterImage reference, other;
+    rasterizer.rasterize(figure(), reference);
+    for (const auto& [scale, shift] : std::vector<std::pair<double, Eigen::Vector2d>>{
+             {0.1, {3, 7}}, {10.0, {-500, 1200}}, {1.0, {250, -40}}, {0.01, {0.5, 0.25}}}) {
+      rasterizer.rasterize(transformed(figure(), scale, shift), other);
+      EXPECT_LT(maxDifference(reference, other), 0.01) << "scale " << scale;
+    }
   }
 }
 
