@@ -19,10 +19,11 @@
 // (preserveAspectRatio honoured); with only a viewBox, the viewBox size; with
 // neither, the strokes' bounding box (coordinates are kept as they are).
 //
-// Our own attributes carry the labels, on a shape or inherited from a <g>:
+// Our own attributes carry the labels. On a shape or inherited from a <g>:
 //   data-part="left_forearm" | "unknown"   data-line-type="contour" | ...
-//   data-joint="18"                        data-visible="1 1 0 1"  (one flag per node)
-//   data-pressure="0.5 0.6 .."             data-t="0 0.016 .."     (one value per node)
+//   data-joint="18"
+// On a shape only, one entry per node over its subpaths in order:
+//   data-visible="1 1 0 1"   data-pressure="0.5 0.6 .."   data-t="0 0.016 .."
 //
 // Bad input (not XML, unclosed tags, a bad number, NaN, nesting deeper than
 // max_depth, more than max_nodes nodes...) throws InputError with the line
