@@ -26,6 +26,9 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+# libtorch (Debian's libtorch-dev) for the interpret module only; found here so
+# its imported targets are visible to every directory that links interpret.
+find_package(Torch REQUIRED)
 
 # The folder of authored data (poses) the library embeds at build time.
 set(MANNEQUIN_DATA_DIR ${CMAKE_SOURCE_DIR}/data)

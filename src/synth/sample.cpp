@@ -74,7 +74,11 @@ SyntheticSample SampleGenerator::generate(std::uint64_t index) {
   const PosedBody posed(primitives, skeleton, s.body.pose);
   OrthoCamera camera = sampleCamera(o.cameras, rng);
   frameCamera(posed, camera, o.canvas, rng);
-  const RenderedSketch clean = renderSketch(posed, camera, o.render);
+  RenderOptions render = o.render;
+  if (o.hidden_lines_probability > 0 && std::uniform_real_distribution<double>(0, 1)(rng) < o.hidden_lines_probability) {
+    render.draw_hidden = true;
+  }
+  const RenderedSketch clean = renderSketch(posed, camera, render);
   s.drawn = augmentSketch(clean, o.augment, rng);
   s.drawn.rendered.sketch.width = s.drawn.rendered.sketch.height = o.canvas;
 

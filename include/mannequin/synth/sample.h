@@ -22,6 +22,7 @@ struct SynthOptions {
   PoseSamplerOptions poses;
   CameraSamplerOptions cameras;
   RenderOptions render;
+  double hidden_lines_probability = 0.0;  // share of samples drawn with their hidden lines
   AugmentOptions augment;
   body::PrimitiveOptions primitives;
   double canvas = 512;  // SVG canvas, pixels (square)

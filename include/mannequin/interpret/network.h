@@ -1,0 +1,84 @@
+// The Sketch Interpreter network (paper, section 3.3), compact enough to
+// train from scratch on two CPU cores.
+//
+//   raster [B, 1, S, S]  (S = 128; 0 paper .. 1 ink; sketch::Rasterizer)
+//     -> residual encoder to S/16, decoder with skips back to S/4 = H
+//     -> heatmaps [B, 24, H, H]  -> soft-argmax joints [B, 24, 2] in [-1, 1]
+//        (x right, y down, over the raster) and confidence [B, 24]
+//     -> part masks [B, 17, H, H] (0 background, 1 + BodyPart)
+//     -> lifter (MLP on the joints, their confidence, the pooled part masks
+//        and the pooled encoder features)
+//        -> rotations [B, 24, 6]: the 6D representation (first two columns
+//           of each rotation matrix) of the global orientation in the camera
+//           frame and the 23 parent-relative joint rotations
+//        -> shape [B, 7]: body::BodyShape fields, normalised (shapeToVector)
+#pragma once
+
+#include <array>
+#include <string>
+
+#include <nlohmann/json.hpp>
+#include <torch/torch.h>
+
+#include "mannequin/body/body.h"
+
+namespace mannequin::interpret {
+
+inline constexpr int kMaskClasses = 1 + body::kBodyPartCount;  // background + parts
+inline constexpr int kShapeSize = 7;
+
+struct NetworkConfig {
+  int raster_size = 128;  // input S; heatmaps and masks are S / 4
+  std::array<int, 4> widths = {32, 64, 112, 160};  // encoder widths at S/4, S/8, S/16 (and the stem's)
+  int lifter_hidden = 512;
+  // "features": the lifter also reads the encoder's pooled features (end to
+  // end); "proxies": only joints, confidence and part masks (STRAPS-like).
+  std::string lifter_input = "features";
+
+  int heatmapSize() const { return raster_size / 4; }
+  bool isValid(std::string* why = nullptr) const;
+  nlohmann::json toJson() const;
+  static NetworkConfig fromJson(const nlohmann::json& j);
+};
+
+struct NetworkOutput {
+  torch::Tensor heatmap_logits;  // [B, 24, H, H]
+  torch::Tensor joints;          // [B, 24, 2], soft-argmax, [-1, 1] over the raster
+  torch::Tensor confidence;      // [B, 24], peak probability mass near the argmax
+  torch::Tensor mask_logits;     // [B, 17, H, H]
+  torch::Tensor rotations6d;     // [B, 24, 6]
+  torch::Tensor shape;           // [B, 7]
+};
+
+class InterpreterNetImpl : public torch::nn::Module {
+ public:
+  explicit InterpreterNetImpl(const NetworkConfig& config);
+  NetworkOutput forward(const torch::Tensor& raster);
+  const NetworkConfig& config() const { return config_; }
+
+ private:
+  struct Blocks;
+  NetworkConfig config_;
+  torch::nn::Sequential stem_{nullptr}, down1_{nullptr}, down2_{nullptr}, down3_{nullptr};
+  torch::nn::Sequential up2_{nullptr}, up1_{nullptr};
+  torch::nn::Conv2d heatmap_head_{nullptr}, mask_head_{nullptr}, feature_squeeze_{nullptr};
+  torch::nn::Sequential lifter_{nullptr};
+};
+TORCH_MODULE(InterpreterNet);
+
+// 6D -> rotation matrices: [..., 6] -> [..., 3, 3] (Gram-Schmidt; columns).
+torch::Tensor rotationFrom6d(const torch::Tensor& r6);
+// Rotation matrices -> 6D: [..., 3, 3] -> [..., 6].
+torch::Tensor rotationTo6d(const torch::Tensor& m);
+
+// Batched forward kinematics: local rotations [B, 24, 3, 3] (index 0 the
+// global orientation) and rest offsets [B, 24, 3] (body::Skeleton::offset)
+// -> joint positions [B, 24, 3] relative to the pelvis, in the frame of
+// the global orientation.
+torch::Tensor forwardKinematics(const torch::Tensor& rotations, const torch::Tensor& offsets);
+
+// BodyShape <-> the network's normalised 7-vector.
+std::array<float, kShapeSize> shapeToVector(const body::BodyShape& shape);
+body::BodyShape shapeFromVector(const float* v);
+
+}  // namespace mannequin::interpret

@@ -1,0 +1,66 @@
+// Training the Sketch Interpreter from synthetic sketches made on the fly.
+//
+// A background thread synthesises batches (synth::SampleGenerator, sample
+// indices step * batch + i, so a run is deterministic from its seed and
+// resumes exactly); the main thread runs Adam with warm-up and cosine decay.
+// Losses: soft-argmax joints (L1, raster units), part masks (cross
+// entropy), rotations (squared error of the rotation matrices), 3D joints
+// through batched forward kinematics (L1, metres), shape (squared error).
+// Checkpoints and a CSV log go to run_dir; the final weights to model_out.
+#pragma once
+
+#include <cstdint>
+#include <iosfwd>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "mannequin/interpret/network.h"
+
+namespace mannequin::interpret {
+
+struct LossWeights {
+  double joints2d = 10.0, masks = 1.0, rotations = 1.0, joints3d = 5.0, shape = 0.02;
+};
+
+struct TrainConfig {
+  std::string name = "interpreter";
+  std::uint64_t seed = 1;
+  int steps = 8000;
+  int batch = 32;
+  double learning_rate = 1e-3, min_learning_rate = 2e-5;
+  int warmup_steps = 200;
+  std::string augment = "heavy";  // none, syndraw, light, default, heavy
+  double severity = 1.0;          // multiplies the preset's severity
+  double hidden_lines_probability = 0.3;
+  bool two_piece_torso = true;
+  int threads = 2;
+  int checkpoint_every = 250, log_every = 25;
+  std::string run_dir = "runs/interpreter";
+  std::string model_out = "models/interpreter.pt";
+  NetworkConfig network;
+  LossWeights loss;
+
+  bool isValid(std::string* why = nullptr) const;
+  nlohmann::json toJson() const;
+  // Fields not given keep their defaults; throws InputError naming a bad field.
+  static TrainConfig fromJson(const nlohmann::json& j);
+};
+
+struct TrainSummary {
+  int steps_done = 0;
+  double seconds = 0, final_loss = 0;
+};
+
+// Trains (or resumes from run_dir's checkpoint); progress lines go to `log`.
+TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log);
+
+// Model files: the network's weights plus its config and training metadata.
+void saveModel(const std::string& path, InterpreterNet& net, const nlohmann::json& metadata);
+// Throws InputError if the file is missing or not a model of this program.
+InterpreterNet loadModel(const std::string& path, nlohmann::json* metadata = nullptr);
+
+// Draws a training curve (log-scale losses against steps) from run_dir/log.csv.
+void writeTrainingCurve(const std::string& log_csv, const std::string& png_path);
+
+}  // namespace mannequin::interpret

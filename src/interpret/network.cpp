@@ -1,0 +1,188 @@
+#include "mannequin/interpret/network.h"
+
+#include <algorithm>
+
+#include "mannequin/core/error.h"
+
+namespace mannequin::interpret {
+namespace {
+
+namespace nn = torch::nn;
+
+nn::Sequential convBnRelu(int in, int out, int kernel, int stride) {
+  return nn::Sequential(
+      nn::Conv2d(nn::Conv2dOptions(in, out, kernel).stride(stride).padding(kernel / 2).bias(false)),
+      nn::BatchNorm2d(out), nn::ReLU(true));
+}
+
+// A residual block: two 3x3 convolutions with a projected skip when the shape changes.
+struct ResidualBlockImpl : nn::Module {
+  nn::Conv2d c1{nullptr}, c2{nullptr}, skip{nullptr};
+  nn::BatchNorm2d b1{nullptr}, b2{nullptr}, bs{nullptr};
+  ResidualBlockImpl(int in, int out, int stride) {
+    c1 = register_module("c1", nn::Conv2d(nn::Conv2dOptions(in, out, 3).stride(stride).padding(1).bias(false)));
+    b1 = register_module("b1", nn::BatchNorm2d(out));
+    c2 = register_module("c2", nn::Conv2d(nn::Conv2dOptions(out, out, 3).padding(1).bias(false)));
+    b2 = register_module("b2", nn::BatchNorm2d(out));
+    if (in != out || stride != 1) {
+      skip = register_module("skip", nn::Conv2d(nn::Conv2dOptions(in, out, 1).stride(stride).bias(false)));
+      bs = register_module("bs", nn::BatchNorm2d(out));
+    }
+  }
+  torch::Tensor forward(const torch::Tensor& x) {
+    torch::Tensor y = b2(c2(torch::relu(b1(c1(x)))));
+    return torch::relu(y + (skip ? bs(skip(x)) : x));
+  }
+};
+TORCH_MODULE(ResidualBlock);
+
+}  // namespace
+
+bool NetworkConfig::isValid(std::string* why) const {
+  if (raster_size < 64 || raster_size > 256 || raster_size % 16 != 0) {
+    if (why) *why = "network: raster_size must be a multiple of 16 in [64, 256]";
+    return false;
+  }
+  if (std::any_of(widths.begin(), widths.end(), [](int w) { return w < 8 || w > 512; }) || lifter_hidden < 32) {
+    if (why) *why = "network: widths must be in [8, 512] and lifter_hidden >= 32";
+    return false;
+  }
+  if (lifter_input != "features" && lifter_input != "proxies") {
+    if (why) *why = "network: lifter_input must be \"features\" or \"proxies\"";
+    return false;
+  }
+  return true;
+}
+
+nlohmann::json NetworkConfig::toJson() const {
+  return {{"raster_size", raster_size}, {"widths", widths}, {"lifter_hidden", lifter_hidden},
+          {"lifter_input", lifter_input}};
+}
+
+NetworkConfig NetworkConfig::fromJson(const nlohmann::json& j) {
+  NetworkConfig c;
+  try {
+    if (j.contains("raster_size")) c.raster_size = j.at("raster_size").get<int>();
+    if (j.contains("widths")) c.widths = j.at("widths").get<std::array<int, 4>>();
+    if (j.contains("lifter_hidden")) c.lifter_hidden = j.at("lifter_hidden").get<int>();
+    if (j.contains("lifter_input")) c.lifter_input = j.at("lifter_input").get<std::string>();
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(std::string("network config: ") + e.what());
+  }
+  std::string why;
+  if (!c.isValid(&why)) throw InputError(why);
+  return c;
+}
+
+InterpreterNetImpl::InterpreterNetImpl(const NetworkConfig& c) : config_(c) {
+  const auto [w0, w1, w2, w3] = c.widths;
+  // Encoder: S -> S/2 (stem) -> S/4 -> S/8 -> S/16.
+  stem_ = register_module("stem", convBnRelu(1, w0, 5, 2));
+  down1_ = register_module("down1", nn::Sequential(ResidualBlock(w0, w1, 2), ResidualBlock(w1, w1, 1)));
+  down2_ = register_module("down2", nn::Sequential(ResidualBlock(w1, w2, 2), ResidualBlock(w2, w2, 1)));
+  down3_ = register_module("down3", nn::Sequential(ResidualBlock(w2, w3, 2), ResidualBlock(w3, w3, 1)));
+  // Decoder back to S/4 with skips.
+  up2_ = register_module("up2", convBnRelu(w3 + w2, w2, 3, 1));
+  nn::Sequential up1 = convBnRelu(w2 + w1, w1, 3, 1);
+  const nn::Sequential second = convBnRelu(w1, w1, 3, 1);
+  for (const auto& m : *second) up1->push_back(m);
+  up1_ = register_module("up1", up1);
+  heatmap_head_ = register_module("heatmap_head", nn::Conv2d(nn::Conv2dOptions(w1, body::kJointCount, 1)));
+  mask_head_ = register_module("mask_head", nn::Conv2d(nn::Conv2dOptions(w1, kMaskClasses, 1)));
+  feature_squeeze_ = register_module("feature_squeeze", nn::Conv2d(nn::Conv2dOptions(w3, 32, 1)));
+  const int pooled = 8;  // proxies and features are pooled to 8 x 8
+  int lifter_in = body::kJointCount * 3 + kMaskClasses * pooled * pooled;
+  if (c.lifter_input == "features") lifter_in += 32 * pooled * pooled;
+  lifter_ = register_module(
+      "lifter", nn::Sequential(nn::Linear(lifter_in, c.lifter_hidden), nn::ReLU(true),
+                               nn::Linear(c.lifter_hidden, c.lifter_hidden), nn::ReLU(true),
+                               nn::Linear(c.lifter_hidden, body::kJointCount * 6 + kShapeSize)));
+}
+
+NetworkOutput InterpreterNetImpl::forward(const torch::Tensor& raster) {
+  namespace F = torch::nn::functional;
+  const torch::Tensor x0 = stem_->forward(raster);  // S/2
+  const torch::Tensor x1 = down1_->forward(x0);     // S/4
+  const torch::Tensor x2 = down2_->forward(x1);     // S/8
+  const torch::Tensor x3 = down3_->forward(x2);     // S/16
+  auto upsample = [](const torch::Tensor& t) {
+    return F::interpolate(t, F::InterpolateFuncOptions().scale_factor(std::vector<double>{2, 2}).mode(torch::kNearest));
+  };
+  const torch::Tensor y2 = up2_->forward(torch::cat({upsample(x3), x2}, 1));
+  const torch::Tensor y1 = up1_->forward(torch::cat({upsample(y2), x1}, 1));
+
+  NetworkOutput out;
+  out.heatmap_logits = heatmap_head_->forward(y1);
+  out.mask_logits = mask_head_->forward(y1);
+  const int64_t B = raster.size(0), H = out.heatmap_logits.size(2);
+  // Soft-argmax over pixel centres mapped to [-1, 1].
+  const torch::Tensor prob = torch::softmax(out.heatmap_logits.view({B, body::kJointCount, H * H}), 2)
+                                 .view({B, body::kJointCount, H, H});
+  const torch::Tensor grid = (torch::arange(H, raster.options()) + 0.5) / H * 2 - 1;
+  const torch::Tensor x = (prob.sum(2) * grid).sum(2), y = (prob.sum(3) * grid).sum(2);
+  out.joints = torch::stack({x, y}, 2);
+  // Confidence: probability mass in a 3 x 3 window around the peak.
+  out.confidence = F::max_pool2d(F::avg_pool2d(prob, F::AvgPool2dFuncOptions(3).stride(1).padding(1)) * 9,
+                                 F::MaxPool2dFuncOptions(H))
+                       .view({B, body::kJointCount});
+
+  const torch::Tensor masks = F::adaptive_avg_pool2d(torch::softmax(out.mask_logits, 1),
+                                                     F::AdaptiveAvgPool2dFuncOptions({8, 8}));
+  std::vector<torch::Tensor> inputs = {out.joints.flatten(1), out.confidence, masks.flatten(1)};
+  if (config_.lifter_input == "features") {
+    inputs.push_back(F::adaptive_avg_pool2d(torch::relu(feature_squeeze_->forward(x3)),
+                                            F::AdaptiveAvgPool2dFuncOptions({8, 8}))
+                         .flatten(1));
+  }
+  const torch::Tensor lifted = lifter_->forward(torch::cat(inputs, 1));
+  // Start every rotation near the identity: 6D of I is (1, 0, 0, 0, 1, 0).
+  const torch::Tensor identity6d = torch::tensor({1.f, 0.f, 0.f, 0.f, 1.f, 0.f}, raster.options());
+  out.rotations6d = lifted.slice(1, 0, body::kJointCount * 6).view({B, body::kJointCount, 6}) + identity6d;
+  out.shape = lifted.slice(1, body::kJointCount * 6);
+  return out;
+}
+
+torch::Tensor rotationFrom6d(const torch::Tensor& r6) {
+  namespace F = torch::nn::functional;
+  const torch::Tensor a1 = r6.narrow(-1, 0, 3), a2 = r6.narrow(-1, 3, 3);
+  const torch::Tensor b1 = F::normalize(a1, F::NormalizeFuncOptions().dim(-1).eps(1e-6));
+  const torch::Tensor b2 = F::normalize(a2 - (b1 * a2).sum(-1, true) * b1, F::NormalizeFuncOptions().dim(-1).eps(1e-6));
+  const torch::Tensor b3 = torch::cross(b1, b2, -1);
+  return torch::stack({b1, b2, b3}, -1);  // columns
+}
+
+torch::Tensor rotationTo6d(const torch::Tensor& m) {
+  return torch::cat({m.select(-1, 0), m.select(-1, 1)}, -1);
+}
+
+torch::Tensor forwardKinematics(const torch::Tensor& rotations, const torch::Tensor& offsets) {
+  std::vector<torch::Tensor> world_rot(body::kJointCount), pos(body::kJointCount);
+  world_rot[0] = rotations.select(1, 0);
+  pos[0] = torch::zeros_like(offsets.select(1, 0));
+  for (int j = 1; j < body::kJointCount; ++j) {
+    const int p = body::jointParent(j);
+    world_rot[j] = torch::matmul(world_rot[p], rotations.select(1, j));
+    pos[j] = pos[p] + torch::matmul(world_rot[p], offsets.select(1, j).unsqueeze(-1)).squeeze(-1);
+  }
+  return torch::stack(pos, 1);
+}
+
+std::array<float, kShapeSize> shapeToVector(const body::BodyShape& s) {
+  return {float((s.stature - 1.75) / 0.1), float((s.arm_length - 1) / 0.05), float((s.leg_length - 1) / 0.05),
+          float((s.shoulder_width - 1) / 0.05), float((s.hip_width - 1) / 0.05), float((s.head_size - 1) / 0.05),
+          float((s.girth - 1) / 0.1)};
+}
+
+body::BodyShape shapeFromVector(const float* v) {
+  body::BodyShape s;
+  s.stature = std::clamp(1.75 + 0.1 * v[0], 1.40, 2.10);
+  s.arm_length = std::clamp(1 + 0.05 * v[1], 0.85, 1.15);
+  s.leg_length = std::clamp(1 + 0.05 * v[2], 0.85, 1.15);
+  s.shoulder_width = std::clamp(1 + 0.05 * v[3], 0.85, 1.20);
+  s.hip_width = std::clamp(1 + 0.05 * v[4], 0.85, 1.20);
+  s.head_size = std::clamp(1 + 0.05 * v[5], 0.85, 1.25);
+  s.girth = std::clamp(1 + 0.1 * v[6], 0.80, 1.40);
+  return s;
+}
+
+}  // namespace mannequin::interpret

@@ -1,0 +1,446 @@
+#include "mannequin/interpret/training.h"
+
+#include <cairo.h>
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <numbers>
+#include <sstream>
+#include <thread>
+
+#include "mannequin/core/error.h"
+#include "mannequin/synth/sample.h"
+
+namespace mannequin::interpret {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// One batch of inputs and targets (shapes in the comments).
+struct Batch {
+  torch::Tensor raster;     // [B, 1, S, S]
+  torch::Tensor joints2d;   // [B, 24, 2] in [-1, 1] over the raster
+  torch::Tensor masks;      // [B, H, H] int64 labels
+  torch::Tensor rotations;  // [B, 24, 3, 3] camera-frame global orientation, then local rotations
+  torch::Tensor joints3d;   // [B, 24, 3] camera frame, metres, relative to the pelvis
+  torch::Tensor offsets;    // [B, 24, 3] rest offsets of each sample's shape
+  torch::Tensor shape;      // [B, 7]
+};
+
+synth::SynthOptions synthOptions(const TrainConfig& c, std::uint64_t seed) {
+  synth::SynthOptions o;
+  o.seed = seed;
+  o.augment = synth::AugmentOptions::preset_named(c.augment);
+  o.augment.severity *= c.severity;
+  o.hidden_lines_probability = c.hidden_lines_probability;
+  o.primitives.two_piece_torso = c.two_piece_torso;
+  o.raster = true;
+  o.raster_options.size = c.network.raster_size;
+  o.mask_size = c.network.heatmapSize();
+  return o;
+}
+
+// Synthesises batches in a background thread, in order of step.
+class BatchProducer {
+ public:
+  BatchProducer(const TrainConfig& c, int first_step)
+      : config_(c), generator_(synthOptions(c, c.seed)), next_step_(first_step) {
+    thread_ = std::thread([this] { run(); });
+  }
+  ~BatchProducer() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
+  }
+  Batch next() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    cv_.wait(lock, [this] { return !queue_.empty() || error_; });
+    if (error_) throw *error_;
+    Batch b = std::move(queue_.front());
+    queue_.pop_front();
+    cv_.notify_all();
+    return b;
+  }
+
+ private:
+  void run() {
+    try {
+      for (;;) {
+        Batch b = make(next_step_++);
+        std::unique_lock<std::mutex> lock(mutex_);
+        cv_.wait(lock, [this] { return queue_.size() < 3 || stop_; });
+        if (stop_) return;
+        queue_.push_back(std::move(b));
+        cv_.notify_all();
+      }
+    } catch (const std::exception& e) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      error_ = std::make_unique<std::runtime_error>(e.what());
+      cv_.notify_all();
+    }
+  }
+
+  Batch make(int step) {
+    const int B = config_.batch, S = config_.network.raster_size, H = config_.network.heatmapSize();
+    Batch b;
+    b.raster = torch::zeros({B, 1, S, S});
+    b.joints2d = torch::zeros({B, body::kJointCount, 2});
+    b.masks = torch::zeros({B, H, H}, torch::kLong);
+    b.rotations = torch::zeros({B, body::kJointCount, 3, 3});
+    b.joints3d = torch::zeros({B, body::kJointCount, 3});
+    b.offsets = torch::zeros({B, body::kJointCount, 3});
+    b.shape = torch::zeros({B, kShapeSize});
+    // Sample indices are step * B + i; an index whose sketch came out empty
+    // is replaced by one from a range no other step uses.
+    std::uint64_t spare = (std::uint64_t(1) << 40) + std::uint64_t(step) * B * 4;
+    for (int i = 0; i < B; ++i) {
+      synth::SyntheticSample s = generator_.generate(std::uint64_t(step) * B + i);
+      while (s.raster.pixels.empty()) s = generator_.generate(spare++);
+      std::memcpy(b.raster[i].data_ptr<float>(), s.raster.pixels.data(), sizeof(float) * S * S);
+      auto j2 = b.joints2d.accessor<float, 3>();
+      auto j3 = b.joints3d.accessor<float, 3>();
+      auto off = b.offsets.accessor<float, 3>();
+      auto rot = b.rotations.accessor<float, 4>();
+      const body::Skeleton skeleton = body::Skeleton::fromShape(s.body.shape);
+      for (int j = 0; j < body::kJointCount; ++j) {
+        const Eigen::Vector2d p = s.to_raster.apply(s.drawn.rendered.joints_image[j]) / S * 2.0 - Eigen::Vector2d::Ones();
+        j2[i][j][0] = float(p.x());
+        j2[i][j][1] = float(p.y());
+        const Eigen::Matrix3d R = s.camera_pose.rotation[j].toRotationMatrix();
+        for (int r = 0; r < 3; ++r) {
+          for (int c = 0; c < 3; ++c) rot[i][j][r][c] = float(R(r, c));
+          j3[i][j][r] = float(s.drawn.rendered.joints_camera[j][r]);
+          off[i][j][r] = float(skeleton.offset[j][r]);
+        }
+      }
+      auto m = b.masks.accessor<int64_t, 3>();
+      for (int y = 0; y < H; ++y) {
+        for (int x = 0; x < H; ++x) m[i][y][x] = s.masks[size_t(y) * H + x];
+      }
+      const auto sv = shapeToVector(s.body.shape);
+      for (int k = 0; k < kShapeSize; ++k) b.shape[i][k] = sv[k];
+    }
+    return b;
+  }
+
+  const TrainConfig config_;
+  synth::SampleGenerator generator_;
+  int next_step_;
+  std::thread thread_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::deque<Batch> queue_;
+  bool stop_ = false;
+  std::unique_ptr<std::runtime_error> error_;
+};
+
+struct Losses {
+  torch::Tensor total, joints2d, masks, rotations, joints3d, shape;
+};
+
+Losses computeLosses(const NetworkOutput& out, const Batch& b, const LossWeights& w) {
+  namespace F = torch::nn::functional;
+  Losses l;
+  l.joints2d = F::smooth_l1_loss(out.joints, b.joints2d, F::SmoothL1LossFuncOptions().beta(0.02));
+  l.masks = F::cross_entropy(out.mask_logits, b.masks);
+  const torch::Tensor R = rotationFrom6d(out.rotations6d);
+  l.rotations = (R - b.rotations).pow(2).sum({2, 3}).mean();
+  l.joints3d = (forwardKinematics(R, b.offsets) - b.joints3d).abs().sum(2).mean();
+  l.shape = (out.shape - b.shape).pow(2).mean();
+  l.total = w.joints2d * l.joints2d + w.masks * l.masks + w.rotations * l.rotations + w.joints3d * l.joints3d +
+            w.shape * l.shape;
+  return l;
+}
+
+double learningRate(const TrainConfig& c, int step) {
+  if (step < c.warmup_steps) return c.learning_rate * (step + 1) / c.warmup_steps;
+  const double t = double(step - c.warmup_steps) / std::max(1, c.steps - c.warmup_steps);
+  return c.min_learning_rate + 0.5 * (c.learning_rate - c.min_learning_rate) * (1 + std::cos(std::numbers::pi * t));
+}
+
+std::string clock(double seconds) {
+  const int s = int(seconds + 0.5);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%d:%02d:%02d", s / 3600, (s / 60) % 60, s % 60);
+  return buf;
+}
+
+template <typename T>
+void atomicSave(const T& object, const fs::path& path) {
+  const fs::path tmp = path.string() + ".tmp";
+  torch::save(object, tmp.string());
+  fs::rename(tmp, path);
+}
+
+}  // namespace
+
+bool TrainConfig::isValid(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = "train config: " + m;
+    return false;
+  };
+  if (steps < 1 || batch < 1 || batch > 1024) return fail("steps must be >= 1 and batch in [1, 1024]");
+  if (!(learning_rate > 0) || !(min_learning_rate >= 0) || warmup_steps < 0) return fail("learning rates must be > 0");
+  if (threads < 1 || threads > 64 || checkpoint_every < 1 || log_every < 1) {
+    return fail("threads, checkpoint_every and log_every must be >= 1");
+  }
+  if (!(severity >= 0 && severity <= 3) || !(hidden_lines_probability >= 0 && hidden_lines_probability <= 1)) {
+    return fail("severity must be in [0, 3] and hidden_lines_probability in [0, 1]");
+  }
+  if (run_dir.empty() || model_out.empty()) return fail("run_dir and model_out must be set");
+  return network.isValid(why);
+}
+
+json TrainConfig::toJson() const {
+  return {{"name", name}, {"seed", seed}, {"steps", steps}, {"batch", batch}, {"learning_rate", learning_rate},
+          {"min_learning_rate", min_learning_rate}, {"warmup_steps", warmup_steps}, {"augment", augment},
+          {"severity", severity}, {"hidden_lines_probability", hidden_lines_probability},
+          {"two_piece_torso", two_piece_torso}, {"threads", threads}, {"checkpoint_every", checkpoint_every},
+          {"log_every", log_every}, {"run_dir", run_dir}, {"model_out", model_out}, {"network", network.toJson()},
+          {"loss", {{"joints2d", loss.joints2d}, {"masks", loss.masks}, {"rotations", loss.rotations},
+                    {"joints3d", loss.joints3d}, {"shape", loss.shape}}}};
+}
+
+TrainConfig TrainConfig::fromJson(const json& j) {
+  if (!j.is_object()) throw InputError("train config must be a JSON object");
+  TrainConfig c;
+  try {
+    for (const auto& [key, value] : j.items()) {
+      if (key == "name") c.name = value.get<std::string>();
+      else if (key == "seed") c.seed = value.get<std::uint64_t>();
+      else if (key == "steps") c.steps = value.get<int>();
+      else if (key == "batch") c.batch = value.get<int>();
+      else if (key == "learning_rate") c.learning_rate = value.get<double>();
+      else if (key == "min_learning_rate") c.min_learning_rate = value.get<double>();
+      else if (key == "warmup_steps") c.warmup_steps = value.get<int>();
+      else if (key == "augment") c.augment = value.get<std::string>();
+      else if (key == "severity") c.severity = value.get<double>();
+      else if (key == "hidden_lines_probability") c.hidden_lines_probability = value.get<double>();
+      else if (key == "two_piece_torso") c.two_piece_torso = value.get<bool>();
+      else if (key == "threads") c.threads = value.get<int>();
+      else if (key == "checkpoint_every") c.checkpoint_every = value.get<int>();
+      else if (key == "log_every") c.log_every = value.get<int>();
+      else if (key == "run_dir") c.run_dir = value.get<std::string>();
+      else if (key == "model_out") c.model_out = value.get<std::string>();
+      else if (key == "network") c.network = NetworkConfig::fromJson(value);
+      else if (key == "loss") {
+        for (const auto& [k, v] : value.items()) {
+          if (k == "joints2d") c.loss.joints2d = v.get<double>();
+          else if (k == "masks") c.loss.masks = v.get<double>();
+          else if (k == "rotations") c.loss.rotations = v.get<double>();
+          else if (k == "joints3d") c.loss.joints3d = v.get<double>();
+          else if (k == "shape") c.loss.shape = v.get<double>();
+          else throw InputError("train config: unknown loss weight \"" + k + "\"");
+        }
+      } else {
+        throw InputError("train config: unknown field \"" + key + "\"");
+      }
+    }
+  } catch (const json::exception& e) {
+    throw InputError(std::string("train config: ") + e.what());
+  }
+  synth::AugmentOptions::preset_named(c.augment);  // throws for an unknown preset
+  std::string why;
+  if (!c.isValid(&why)) throw InputError(why);
+  return c;
+}
+
+void saveModel(const std::string& path, InterpreterNet& net, const json& metadata) {
+  torch::serialize::OutputArchive archive;
+  net->save(archive);
+  json meta = metadata;
+  meta["network"] = net->config().toJson();
+  meta["format"] = "mannequin-interpreter/1";
+  archive.write("metadata", c10::IValue(meta.dump()));
+  const std::string tmp = path + ".tmp";
+  try {
+    archive.save_to(tmp);
+  } catch (const c10::Error&) {
+    throw InputError("cannot write the model " + path + ": check that the folder exists and is writable");
+  }
+  fs::rename(tmp, path);
+}
+
+InterpreterNet loadModel(const std::string& path, json* metadata) {
+  if (!fs::exists(path)) throw InputError("model " + path + " not found (train one with `mannequin train`)");
+  torch::serialize::InputArchive archive;
+  c10::IValue meta_value;
+  try {
+    archive.load_from(path);
+    archive.read("metadata", meta_value);
+  } catch (const c10::Error&) {
+    throw InputError(path + " is not a mannequin interpreter model");
+  }
+  const json meta = json::parse(meta_value.toStringRef(), nullptr, false);
+  if (meta.is_discarded() || meta.value("format", "") != "mannequin-interpreter/1") {
+    throw InputError(path + " is not a mannequin interpreter model");
+  }
+  InterpreterNet net(NetworkConfig::fromJson(meta["network"]));
+  try {
+    net->load(archive);
+  } catch (const c10::Error& e) {
+    throw InputError(path + ": weights do not match the network: " + std::string(e.what_without_backtrace()));
+  }
+  net->eval();
+  if (metadata) *metadata = meta;
+  return net;
+}
+
+TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log) {
+  std::string why;
+  if (!config.isValid(&why)) throw InputError(why);
+  torch::set_num_threads(config.threads);
+  torch::manual_seed(config.seed);
+  const fs::path run_dir(config.run_dir);
+  fs::create_directories(run_dir);
+  const fs::path checkpoint = run_dir / "checkpoint.pt", optimizer_file = run_dir / "optimizer.pt",
+                 state_file = run_dir / "state.json", log_csv = run_dir / "log.csv";
+  InterpreterNet net(config.network);
+  torch::optim::Adam optimizer(net->parameters(), torch::optim::AdamOptions(config.learning_rate));
+  int step = 0;
+  double elapsed_before = 0;
+  if (resume && fs::exists(state_file)) {
+    std::ifstream in(state_file);
+    const json state = json::parse(in);
+    step = state.at("step").get<int>();
+    elapsed_before = state.value("seconds", 0.0);
+    torch::load(net, checkpoint.string());
+    torch::load(optimizer, optimizer_file.string());
+    log << "resuming " << config.name << " at step " << step << "\n";
+  } else {
+    std::ofstream(log_csv) << "step,seconds,lr,total,joints2d,masks,rotations,joints3d,shape\n";
+    std::ofstream(run_dir / "config.json") << config.toJson().dump(2) << "\n";
+  }
+  net->train();
+  BatchProducer producer(config, step);
+  const auto start = std::chrono::steady_clock::now();
+  const int first = step;
+  double running = 0;
+  std::ofstream csv(log_csv, std::ios::app);
+  TrainSummary summary;
+  for (; step < config.steps; ++step) {
+    const double lr = learningRate(config, step);
+    for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+    const Batch batch = producer.next();
+    const NetworkOutput out = net->forward(batch.raster);
+    const Losses l = computeLosses(out, batch, config.loss);
+    optimizer.zero_grad();
+    l.total.backward();
+    torch::nn::utils::clip_grad_norm_(net->parameters(), 5.0);
+    optimizer.step();
+    const double total = l.total.item<double>();
+    running = step == first ? total : 0.95 * running + 0.05 * total;
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if ((step + 1) % config.log_every == 0 || step + 1 == config.steps) {
+      const double rate = (step + 1 - first) * config.batch / std::max(seconds, 1e-9);
+      const double eta = (config.steps - step - 1) * config.batch / std::max(rate, 1e-9);
+      char line[320];
+      std::snprintf(line, sizeof line,
+                    "step %d/%d  loss %.4f [j2d %.4f mask %.3f rot %.3f j3d %.4f shape %.3f]  lr %.1e  %.1f samples/s  ETA %s",
+                    step + 1, config.steps, running, l.joints2d.item<double>(), l.masks.item<double>(),
+                    l.rotations.item<double>(), l.joints3d.item<double>(), l.shape.item<double>(), lr, rate,
+                    clock(eta).c_str());
+      log << line << std::endl;
+      csv << step + 1 << "," << elapsed_before + seconds << "," << lr << "," << total << "," << l.joints2d.item<double>()
+          << "," << l.masks.item<double>() << "," << l.rotations.item<double>() << "," << l.joints3d.item<double>()
+          << "," << l.shape.item<double>() << std::endl;
+    }
+    if ((step + 1) % config.checkpoint_every == 0 || step + 1 == config.steps) {
+      atomicSave(net, checkpoint);
+      atomicSave(optimizer, optimizer_file);
+      std::ofstream(state_file) << json{{"step", step + 1}, {"seconds", elapsed_before + seconds}}.dump() << "\n";
+      writeTrainingCurve(log_csv.string(), (run_dir / "curve.png").string());
+    }
+    summary.final_loss = running;
+  }
+  summary.steps_done = step - first;
+  summary.seconds = elapsed_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  net->eval();
+  fs::create_directories(fs::path(config.model_out).parent_path().empty() ? fs::path(".") : fs::path(config.model_out).parent_path());
+  saveModel(config.model_out, net,
+            {{"name", config.name}, {"steps", config.steps}, {"seconds", summary.seconds},
+             {"train_config", config.toJson()}});
+  log << "wrote " << config.model_out << " after " << config.steps << " steps (" << clock(summary.seconds) << ")\n";
+  return summary;
+}
+
+void writeTrainingCurve(const std::string& log_csv, const std::string& png_path) {
+  std::ifstream in(log_csv);
+  std::string line;
+  std::getline(in, line);  // header
+  std::vector<std::array<double, 9>> rows;
+  while (std::getline(in, line)) {
+    std::array<double, 9> r{};
+    std::stringstream ss(line);
+    std::string cell;
+    for (int k = 0; k < 9 && std::getline(ss, cell, ','); ++k) r[k] = std::atof(cell.c_str());
+    rows.push_back(r);
+  }
+  if (rows.size() < 2) return;
+  const int W = 800, H = 420, L = 60, R = 150, T = 20, Bm = 40;
+  cairo_surface_t* surface = cairo_image_surface_create(CAIRO_FORMAT_RGB24, W, H);
+  cairo_t* cr = cairo_create(surface);
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_paint(cr);
+  const double max_step = rows.back()[0];
+  double lo = 1e9, hi = -1e9;
+  for (const auto& r : rows) {
+    for (int k = 3; k < 9; ++k) {
+      if (r[k] > 0) lo = std::min(lo, std::log10(r[k])), hi = std::max(hi, std::log10(r[k]));
+    }
+  }
+  lo = std::floor(lo), hi = std::ceil(hi);
+  auto X = [&](double s) { return L + (W - L - R) * s / max_step; };
+  auto Y = [&](double v) { return T + (H - T - Bm) * (hi - std::log10(std::max(v, 1e-12))) / std::max(hi - lo, 1.0); };
+  cairo_set_source_rgb(cr, 0.85, 0.85, 0.85);
+  cairo_set_line_width(cr, 1);
+  for (double e = lo; e <= hi; e += 1) {
+    cairo_move_to(cr, L, Y(std::pow(10, e)));
+    cairo_line_to(cr, W - R, Y(std::pow(10, e)));
+  }
+  cairo_stroke(cr);
+  cairo_set_font_size(cr, 11);
+  cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
+  for (double e = lo; e <= hi; e += 1) {
+    char buf[16];
+    std::snprintf(buf, sizeof buf, "1e%d", int(e));
+    cairo_move_to(cr, 8, Y(std::pow(10, e)) + 4);
+    cairo_show_text(cr, buf);
+  }
+  char steps[32];
+  std::snprintf(steps, sizeof steps, "step %d", int(max_step));
+  cairo_move_to(cr, W - R - 60, H - 12);
+  cairo_show_text(cr, steps);
+  const char* names[] = {"total", "joints2d", "masks", "rotations", "joints3d", "shape"};
+  const double colours[][3] = {{0, 0, 0}, {0.85, 0.2, 0.2}, {0.2, 0.5, 0.85}, {0.2, 0.65, 0.3}, {0.9, 0.55, 0.1}, {0.55, 0.35, 0.7}};
+  for (int k = 0; k < 6; ++k) {
+    cairo_set_source_rgb(cr, colours[k][0], colours[k][1], colours[k][2]);
+    cairo_set_line_width(cr, k == 0 ? 2 : 1.2);
+    // Smoothed over a window so the trend is readable.
+    const int win = std::max<int>(1, int(rows.size() / 60));
+    for (size_t i = 0; i < rows.size(); ++i) {
+      double sum = 0;
+      int n = 0;
+      for (size_t m = (i >= size_t(win) ? i - win : 0); m <= i; ++m) sum += rows[m][3 + k], ++n;
+      const double x = X(rows[i][0]), y = Y(sum / n);
+      i == 0 ? cairo_move_to(cr, x, y) : cairo_line_to(cr, x, y);
+    }
+    cairo_stroke(cr);
+    cairo_move_to(cr, W - R + 10, T + 16 + 18 * k);
+    cairo_show_text(cr, names[k]);
+  }
+  cairo_destroy(cr);
+  cairo_surface_write_to_png(surface, png_path.c_str());
+  cairo_surface_destroy(surface);
+}
+
+}  // namespace mannequin::interpret
