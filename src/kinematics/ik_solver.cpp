@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 
 #include <Eigen/Cholesky>
+#include <Eigen/SVD>
 
 #include "mannequin/body/joint_limits.h"
 #include "mannequin/core/error.h"
@@ -20,6 +22,16 @@ bool fail(std::string* why, const std::string& message) {
 
 bool positiveFinite(double v) {
   return std::isfinite(v) && v > 0;
+}
+
+// splitmix64 mapped to [0, 1): a generator whose sequence is the same in
+// every standard library (native and WebAssembly give the same restarts).
+double unitRandom(std::uint64_t* state) {
+  std::uint64_t z = (*state += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  z ^= z >> 31;
+  return static_cast<double>(z >> 11) * 0x1.0p-53;
 }
 
 double tolerance(const IkOptions& options, const IkGoal& goal) {
@@ -99,13 +111,19 @@ struct IkSolver::Impl {
   // this trial): the directions in which the limits cut the previous trial.
   body::JointArray<Eigen::Matrix3d> basis;
   body::JointArray<int> held;
-  Eigen::MatrixXd basis_jacobian;    // m x n: J with each ball joint's block times its basis
-  Eigen::VectorXd basis_h;           // n
-  Eigen::VectorXd damping_inverse;   // n: D^-1, 0 for held unknowns
-  Eigen::VectorXd basis_step, step;  // n
-  Eigen::MatrixXd scaled_jacobian;   // m x n: J D^-1
-  Eigen::MatrixXd small_system;      // m x m: W^-1 + J D^-1 J^T
-  Eigen::MatrixXd normal_system;     // n x n: J^T W J + D
+  // Joints whose unknowns are fixed at fixed_step in this trial (the limits
+  // cut their step in an earlier pass).
+  body::JointArray<bool> fixed{};
+  bool any_fixed = false;
+  Eigen::VectorXd fixed_step;          // n
+  Eigen::VectorXd effective_residual;  // m: r + J fixed_step
+  Eigen::MatrixXd basis_jacobian;      // m x n: J with each ball joint's block times its basis
+  Eigen::VectorXd basis_h;             // n
+  Eigen::VectorXd damping_inverse;     // n: D^-1, 0 for held unknowns
+  Eigen::VectorXd basis_step, step;    // n
+  Eigen::MatrixXd scaled_jacobian;     // m x n: J D^-1
+  Eigen::MatrixXd small_system;        // m x m: W^-1 + J D^-1 J^T
+  Eigen::MatrixXd normal_system;       // n x n: J^T W J + D
   Eigen::VectorXd rhs_small, rhs_normal;
   Eigen::LLT<Eigen::MatrixXd> small_llt, normal_llt;
   body::JointArray<Eigen::Vector3d> hinge_axis;  // flexion axis of hinge unknowns
@@ -152,7 +170,10 @@ struct IkSolver::Impl {
     for (int j = 0; j < body::kJointCount; ++j) {
       basis[j].setIdentity();
       held[j] = 0;
+      fixed[j] = false;
     }
+    any_fixed = false;
+    fixed_step.setZero(layout.size);
   }
 
   // Holds joint j's unknowns along `direction` (local frame) from now on in this trial.
@@ -183,20 +204,28 @@ struct IkSolver::Impl {
     ++held[j];
   }
 
-  // dq = (J^T W J + D)^-1 (J^T W e + h), e = -r, in the current bases.
+  // dq = (J^T W J + D)^-1 (J^T W e + h), e = -r, in the current bases,
+  // with the unknowns of fixed joints set to fixed_step (their effect moved
+  // to the right-hand side: e <- -(r + J_fixed dq_fixed)).
   void solveStep(double lambda2) {
     const int m = static_cast<int>(residual.size());
     const int n = layout.size;
     basis_jacobian = jacobian;
     basis_h = h;
+    effective_residual = residual;
+    if (any_fixed) effective_residual.noalias() += jacobian * fixed_step;
     damping_inverse = (rho.array() + lambda2).inverse();
     for (int j = 0; j < body::kJointCount; ++j) {
       const int f = layout.first[j];
-      if (layout.count[j] == 3) {
+      if (layout.count[j] == 0) continue;
+      if (fixed[j]) {
+        damping_inverse.segment(f, layout.count[j]).setZero();
+        basis_h.segment(f, layout.count[j]).setZero();
+      } else if (layout.count[j] == 3) {
         basis_jacobian.middleCols<3>(f) = jacobian.middleCols<3>(f) * basis[j];
         basis_h.segment<3>(f) = basis[j].transpose() * h.segment<3>(f);
         for (int c = 3 - held[j]; c < 3; ++c) damping_inverse[f + c] = 0.0;
-      } else if (layout.count[j] == 1 && held[j] > 0) {
+      } else if (held[j] > 0) {
         damping_inverse[f] = 0.0;
       }
     }
@@ -204,7 +233,7 @@ struct IkSolver::Impl {
       scaled_jacobian = basis_jacobian * damping_inverse.asDiagonal();
       small_system.noalias() = scaled_jacobian * basis_jacobian.transpose();
       small_system.diagonal() += row_weight.cwiseInverse();
-      rhs_small = -residual;
+      rhs_small = -effective_residual;
       rhs_small.noalias() -= scaled_jacobian * basis_h;
       small_llt.compute(small_system);
       rhs_small = small_llt.solve(rhs_small);
@@ -215,7 +244,8 @@ struct IkSolver::Impl {
       normal_system.noalias() =
           basis_jacobian.transpose() * row_weight.asDiagonal() * basis_jacobian;
       rhs_normal = basis_h;
-      rhs_normal.noalias() -= basis_jacobian.transpose() * (row_weight.asDiagonal() * residual);
+      rhs_normal.noalias() -=
+          basis_jacobian.transpose() * (row_weight.asDiagonal() * effective_residual);
       for (int i = 0; i < n; ++i) {
         if (damping_inverse[i] == 0.0) {
           normal_system.row(i).setZero();
@@ -231,10 +261,11 @@ struct IkSolver::Impl {
     }
     step = basis_step;
     for (int j = 0; j < body::kJointCount; ++j) {
-      if (layout.count[j] == 3) {
+      if (layout.count[j] == 3 && !fixed[j]) {
         step.segment<3>(layout.first[j]) = basis[j] * basis_step.segment<3>(layout.first[j]);
       }
     }
+    if (any_fixed) step += fixed_step;
   }
 
   // Scales the step so that no joint turns (and the root moves) more than max_step.
@@ -248,12 +279,30 @@ struct IkSolver::Impl {
     if (largest > options.max_step) step *= options.max_step / largest;
   }
 
-  // The step applied and every moved joint clamped into its range.
-  void takeStep(const body::Pose& pose, body::Pose* trial) const {
+  // The step applied and every moved joint clamped into its range. A joint
+  // whose step the limits cut is fixed at the step it could take, so the
+  // next solve lets the rest of the body make up for it. Returns true if it
+  // fixed a joint.
+  bool takeStep(const body::Pose& pose, body::Pose* trial) {
     *trial = applyStep(pose, layout, step);
+    bool newly_fixed = false;
     for (int j = 0; j < body::kJointCount; ++j) {
-      if (layout.count[j] > 0) trial->rotation[j] = body::clampJointToLimits(j, trial->rotation[j]);
+      if (layout.count[j] == 0) continue;
+      const Eigen::Quaterniond raw = trial->rotation[j];
+      trial->rotation[j] = body::clampJointToLimits(j, raw);
+      if (fixed[j] || raw.angularDistance(trial->rotation[j]) < 1e-12) continue;
+      const Eigen::Vector3d kept =
+          body::quaternionToAxisAngle(pose.rotation[j].conjugate() * trial->rotation[j]);
+      const int f = layout.first[j];
+      if (layout.count[j] == 1) {
+        fixed_step[f] = kept.dot(hinge_axis[j]);
+      } else {
+        fixed_step.segment<3>(f) = kept;
+      }
+      fixed[j] = true;
+      any_fixed = newly_fixed = true;
     }
+    return newly_fixed;
   }
 
   // Active-set step: for every joint on the boundary of its range whose step
@@ -264,6 +313,7 @@ struct IkSolver::Impl {
     bool newly_held = false;
     for (int j = 0; j < body::kJointCount; ++j) {
       const int f = layout.first[j];
+      if (fixed[j]) continue;
       if (layout.count[j] == 1) {
         if (held[j] == 0 && step[f] * limit_side[j][0] > 0) {
           held[j] = 1;
@@ -370,24 +420,35 @@ struct IkSolver::Impl {
       if (layout.count[j] == 1) hinge_axis[j] = body::jointAxes(j).flexion_axis;
     }
 
-    IkResult best = descend(clamped_start, reference, goals);
+    // With an explicit reference the pull towards it matters even once the
+    // goals are met, so the descent runs until C stops decreasing.
+    const bool stop_when_met = !problem.reference.has_value();
+    IkResult best = descend(clamped_start, reference, goals, stop_when_met);
     // Restarts, only when the goals were not met: from the rest rotation of
-    // every moving joint, then from the middle of each one's range.
+    // every moving joint, then from the middle of each one's range, then
+    // from random points of the ranges; each with the root moved rigidly
+    // onto the position goals.
+    std::uint64_t random_state = 0x9E3779B97F4A7C15ull;  // the same seeds on every platform
     for (int restart = 1; restart <= options.restarts && !best.converged; ++restart) {
       body::Pose seed = clamped_start;
       for (int j = 0; j < body::kJointCount; ++j) {
         if (layout.count[j] == 0 || !body::jointRange(j).limited) continue;
-        if (restart % 2 == 1) {
+        const body::JointRange& r = body::jointRange(j);
+        if (restart == 1) {
           seed.rotation[j] = Eigen::Quaterniond::Identity();
         } else {
-          const body::JointRange& r = body::jointRange(j);
+          // The middle of the range, then random points of the anatomical box.
+          const double u = restart == 2 ? 0.5 : unitRandom(&random_state);
+          const double v = restart == 2 ? 0.5 : unitRandom(&random_state);
+          const double w = restart == 2 ? 0.5 : unitRandom(&random_state);
           seed.rotation[j] = body::clampJointToLimits(
-              j, body::fromAnatomical(j, {0.5 * (r.min_flexion + r.max_flexion),
-                                          0.5 * (r.min_abduction + r.max_abduction),
-                                          0.5 * (r.min_twist + r.max_twist)}));
+              j, body::fromAnatomical(j, {r.min_flexion + u * (r.max_flexion - r.min_flexion),
+                                          r.min_abduction + v * (r.max_abduction - r.min_abduction),
+                                          r.min_twist + w * (r.max_twist - r.min_twist)}));
         }
       }
-      IkResult candidate = descend(body::clampToLimits(seed), reference, goals);
+      alignRootRigidly(goals, &seed);
+      IkResult candidate = descend(body::clampToLimits(seed), reference, goals, stop_when_met);
       candidate.iterations += best.iterations;
       if (candidate.cost < best.cost) {
         best = std::move(candidate);
@@ -398,9 +459,47 @@ struct IkSolver::Impl {
     return best;
   }
 
+  // The rigid motion of the whole body (root rotation and translation, when
+  // both are unknowns) that best maps the position goals' joints onto their
+  // targets in the weighted least-squares sense (Kabsch), applied to `pose`.
+  // Needs three position goals that are not collinear.
+  void alignRootRigidly(const std::vector<IkGoal>& goals, body::Pose* pose) const {
+    if (layout.translation < 0 || layout.count[body::kPelvis] != 3) return;
+    const body::JointTransforms fk = body::forwardKinematics(skeleton, *pose);
+    double total = 0.0;
+    Eigen::Vector3d from_mean = Eigen::Vector3d::Zero(), to_mean = Eigen::Vector3d::Zero();
+    int count = 0;
+    for (const IkGoal& g : goals) {
+      if (g.kind != GoalKind::kPosition) continue;
+      total += g.weight;
+      from_mean += g.weight * fk.position[g.joint];
+      to_mean += g.weight * g.position;
+      ++count;
+    }
+    if (count < 3) return;
+    from_mean /= total;
+    to_mean /= total;
+    Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+    for (const IkGoal& g : goals) {
+      if (g.kind != GoalKind::kPosition) continue;
+      covariance +=
+          g.weight * (g.position - to_mean) * (fk.position[g.joint] - from_mean).transpose();
+    }
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(covariance,
+                                                Eigen::ComputeFullU | Eigen::ComputeFullV);
+    if (svd.singularValues()[1] < 1e-9 * std::max(1.0, svd.singularValues()[0])) return;
+    Eigen::Matrix3d fix = Eigen::Matrix3d::Identity();
+    fix(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
+    const Eigen::Matrix3d turn = svd.matrixU() * fix * svd.matrixV().transpose();
+    const Eigen::Vector3d pelvis = fk.position[body::kPelvis];
+    pose->rotation[body::kPelvis] =
+        (Eigen::Quaterniond(turn) * pose->rotation[body::kPelvis]).normalized();
+    pose->translation += to_mean + turn * (pelvis - from_mean) - pelvis;
+  }
+
   // Levenberg-Marquardt descent from `start` (within limits).
   IkResult descend(const body::Pose& start, const body::Pose& reference,
-                   const std::vector<IkGoal>& goals) {
+                   const std::vector<IkGoal>& goals, bool stop_when_met) {
     const int n = layout.size;
     IkResult result;
     result.pose = start;
@@ -410,9 +509,10 @@ struct IkSolver::Impl {
     fillErrors(fk, goals, &result);
     double lambda2 = options.initial_damping;
     body::Pose trial;
-    constexpr int kHoldPasses = 4;  // re-solves per trial as the limits cut new directions
+    constexpr int kPasses = 4;  // re-solves per trial as limits hold or cut more joints
 
-    while (!result.converged && n > 0 && result.iterations < options.max_iterations) {
+    while (!(stop_when_met && result.converged) && n > 0 &&
+           result.iterations < options.max_iterations) {
       ++result.iterations;
       linearizeGoals(fk, goals, layout, &residual, &jacobian);
       computeDeviation(result.pose, reference);
@@ -420,11 +520,13 @@ struct IkSolver::Impl {
       bool accepted = false;
       while (!accepted && lambda2 <= options.max_damping) {
         releaseAll();
-        solveStep(lambda2);
-        for (int pass = 1; pass < kHoldPasses && holdPushedLimits(); ++pass) solveStep(lambda2);
-        capStep();
+        for (int pass = 0; pass < kPasses; ++pass) {
+          solveStep(lambda2);
+          for (int hold = 1; hold < kPasses && holdPushedLimits(); ++hold) solveStep(lambda2);
+          capStep();
+          if (!takeStep(result.pose, &trial)) break;
+        }
         if (!(step.lpNorm<Eigen::Infinity>() > 1e-15)) break;  // nothing can move
-        takeStep(result.pose, &trial);
         const body::JointTransforms trial_fk = body::forwardKinematics(skeleton, trial);
         goalResiduals(trial_fk, goals, &trial_residual);
         const double trial_cost = cost(trial, reference, trial_residual);

@@ -32,9 +32,11 @@
 // held for that iteration (its unknown gets an infinite damping), so the
 // rest of the chain takes up the motion.
 //
-// It stops when every goal is within its tolerance, when C stops
-// decreasing (relative change below function_tolerance) or after
-// max_iterations. Joints that move no goal keep their start rotation.
+// It stops when every goal is within its tolerance (only when no explicit
+// reference is given: with one, the pull towards it matters even once the
+// goals are met), when C stops decreasing (relative change below
+// function_tolerance) or after max_iterations. Joints that move no goal keep
+// their start rotation.
 //
 // The regulariser trades accuracy for naturalness: near a solution a goal
 // misses by about rho / w * (angle from the reference) / (lever arm); with
@@ -56,18 +58,20 @@ struct IkOptions {
   double position_tolerance = 1e-4;     // metres: a position goal (or pin) closer than this is met
   double orientation_tolerance = 1e-3;  // radians
   double image_tolerance = 0.05;        // pixels
-  double regularization = 1e-5;         // rho, pull towards the reference per radian^2
-  double translation_regularization = 1e-5;  // rho_t, per metre^2
+  double regularization = 1e-6;         // rho, pull towards the reference per radian^2
+  double translation_regularization = 1e-6;  // rho_t, per metre^2
   double initial_damping = 1e-3;             // lambda^2 at the first iteration
   double min_damping = 1e-9;                 // lambda^2 never goes below this...
   double max_damping = 1e8;                  // ...and the solve gives up above this
-  double max_step = 0.5;              // radians per joint (and metres of translation) per iteration
-  double function_tolerance = 1e-12;  // stop when an accepted step lowers C by less than this * C
+  double max_step = 0.5;             // radians per joint (and metres of translation) per iteration
+  double function_tolerance = 1e-6;  // stop when an accepted step lowers C by less than this * C
   // When the goals are not met, solve again from up to this many other
-  // starts (the rest pose of the moving joints, the middle of their ranges)
-  // and keep the lowest C: limits make the problem non-convex. 0 for a drag
-  // that must stay continuous.
-  int restarts = 2;
+  // starts and keep the lowest C (limits make the problem non-convex): the
+  // rest pose of the moving joints, the middle of their ranges, then
+  // pseudo-random points of the ranges (a fixed sequence: the same on every
+  // platform), each with the root moved rigidly onto the position goals.
+  // Use 0 for a drag, which must stay continuous.
+  int restarts = 4;
 
   // Every number finite and positive, min_damping <= initial_damping <=
   // max_damping, max_iterations >= 1, restarts >= 0. Otherwise *why names the field.
