@@ -99,7 +99,15 @@ export interface IkOptions {
   functionTolerance: number;
   /** extra starts when the goals are not met; 0 keeps a drag continuous */
   restarts: number;
+  /** per joint, > 0: a stiffer joint takes a smaller share of the motion */
+  jointStiffness: number[];
+  translationStiffness: number;
 }
+
+/** setOptions also takes the stiffness of some joints by name. */
+export type IkOptionsUpdate = Partial<Omit<IkOptions, "jointStiffness">> & {
+  jointStiffness?: ArrayLike<number> | Record<string, number>;
+};
 
 export const DEFAULT_PIN_WEIGHT: number;
 
@@ -155,6 +163,6 @@ export class Mannequin {
   resetJoint(joint: JointRef): void;
   resetSubtree(joint: JointRef): void;
   readonly options: IkOptions;
-  setOptions(options: Partial<IkOptions>): void;
+  setOptions(options: IkOptionsUpdate): void;
   solve(request: SolveRequest): SolveResult;
 }

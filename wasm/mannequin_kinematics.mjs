@@ -366,24 +366,42 @@ export class Mannequin {
   /** The solver options (kinematics::IkOptions, camelCase). */
   get options() {
     const v = this._scratch.call(OPTION_NAMES.length, (ptr) => this._wasm._mk_get_options(this._live(), ptr));
-    return Object.fromEntries(OPTION_NAMES.map((name, k) => [name, v[k]]));
+    const options = Object.fromEntries(OPTION_NAMES.map((name, k) => [name, v[k]]));
+    const stiffness = this._scratch.call(25, (ptr) => this._wasm._mk_get_stiffness(this._live(), ptr));
+    options.jointStiffness = Array.from(stiffness.subarray(0, 24));
+    options.translationStiffness = stiffness[24];
+    return options;
   }
 
-  /** Changes (some of) the solver options; throws on an invalid value. */
+  /**
+   * Changes (some of) the solver options; throws on an invalid value.
+   * jointStiffness: 24 numbers, or an object {jointName: stiffness} for some joints.
+   */
   setOptions(options) {
+    const known = [...OPTION_NAMES, "jointStiffness", "translationStiffness"];
+    for (const name of Object.keys(options)) {
+      if (!known.includes(name)) throw new KinematicsError(`unknown option ${name} (known: ${known.join(", ")})`);
+    }
     const current = this.options;
     const values = OPTION_NAMES.map((name) => {
       const v = options[name] ?? current[name];
       if (typeof v !== "number" || !Number.isFinite(v)) throw new KinematicsError(`options.${name} must be a finite number`);
       return v;
     });
-    for (const name of Object.keys(options)) {
-      if (!OPTION_NAMES.includes(name)) throw new KinematicsError(`unknown option ${name} (known: ${OPTION_NAMES.join(", ")})`);
+    const stiffness = [...current.jointStiffness, options.translationStiffness ?? current.translationStiffness];
+    const given = options.jointStiffness;
+    if (Array.isArray(given) || ArrayBuffer.isView(given)) {
+      vector(given, 24, "options.jointStiffness").forEach((v, j) => (stiffness[j] = v));
+    } else if (given) {
+      for (const [joint, v] of Object.entries(given)) stiffness[this._kin.jointIndex(joint)] = v;
     }
+    vector(stiffness, 25, "stiffness");
     const s = this._scratch;
-    s.ensure(values.length);
+    s.ensure(values.length + 25);
     s.heap.set(values, s.ptr / 8);
+    s.heap.set(stiffness, s.ptr / 8 + values.length);
     s.check(this._wasm._mk_set_options(this._live(), s.ptr));
+    s.check(this._wasm._mk_set_stiffness(this._live(), s.ptr + 8 * values.length));
   }
 
   /**

@@ -330,7 +330,7 @@ EMSCRIPTEN_KEEPALIVE void mk_get_options(const MkMannequin* m, double* out) {
 }
 
 EMSCRIPTEN_KEEPALIVE int mk_set_options(MkMannequin* m, const double* in) {
-  kin::IkOptions o;
+  kin::IkOptions o = m->options;  // keeps the stiffness
   if (!finite(in, kMkOptionCount)) return fail("IK options must be finite numbers");
   o.max_iterations = static_cast<int>(in[0]);
   o.position_tolerance = in[1];
@@ -344,6 +344,24 @@ EMSCRIPTEN_KEEPALIVE int mk_set_options(MkMannequin* m, const double* in) {
   o.max_step = in[9];
   o.function_tolerance = in[10];
   o.restarts = static_cast<int>(in[11]);
+  std::string why;
+  if (!o.isValid(&why)) return fail(why);
+  m->options = o;
+  m->solver.setOptions(o);
+  return 0;
+}
+
+// out[25]: the 24 joints' stiffness, then the translation's.
+EMSCRIPTEN_KEEPALIVE void mk_get_stiffness(const MkMannequin* m, double* out) {
+  for (int j = 0; j < body::kJointCount; ++j) out[j] = m->options.joint_stiffness[j];
+  out[body::kJointCount] = m->options.translation_stiffness;
+}
+
+// in[25]: as mk_get_stiffness (kinematics::IkOptions::joint_stiffness).
+EMSCRIPTEN_KEEPALIVE int mk_set_stiffness(MkMannequin* m, const double* in) {
+  kin::IkOptions o = m->options;
+  for (int j = 0; j < body::kJointCount; ++j) o.joint_stiffness[j] = in[j];
+  o.translation_stiffness = in[body::kJointCount];
   std::string why;
   if (!o.isValid(&why)) return fail(why);
   m->options = o;

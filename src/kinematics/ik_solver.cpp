@@ -48,6 +48,19 @@ double tolerance(const IkOptions& options, const IkGoal& goal) {
 
 }  // namespace
 
+body::JointArray<double> defaultJointStiffness() {
+  body::JointArray<double> s;
+  s.fill(1.0);  // limbs: shoulders, elbows, wrists, hands
+  s[body::kPelvis] = 20.0;
+  for (int j : {body::kSpine1, body::kSpine2, body::kSpine3}) s[j] = 10.0;
+  for (int j : {body::kNeck, body::kHead}) s[j] = 3.0;
+  for (int j : {body::kLeftCollar, body::kRightCollar}) s[j] = 4.0;
+  for (int j : {body::kLeftHip, body::kRightHip}) s[j] = 4.0;
+  for (int j : {body::kLeftKnee, body::kRightKnee}) s[j] = 2.0;
+  for (int j : {body::kLeftAnkle, body::kRightAnkle, body::kLeftFoot, body::kRightFoot}) s[j] = 4.0;
+  return s;
+}
+
 bool IkOptions::isValid(std::string* why) const {
   if (max_iterations < 1) return fail(why, "IkOptions.max_iterations must be >= 1");
   if (restarts < 0) return fail(why, "IkOptions.restarts must be >= 0");
@@ -69,6 +82,15 @@ bool IkOptions::isValid(std::string* why) const {
       return fail(why, std::string("IkOptions.") + p.name + " = " + std::to_string(p.value) +
                            " must be a finite number > 0");
     }
+  }
+  for (int j = 0; j < body::kJointCount; ++j) {
+    if (!positiveFinite(joint_stiffness[j])) {
+      return fail(why, "IkOptions.joint_stiffness[" + std::string(body::jointName(j)) +
+                           "] must be a finite number > 0");
+    }
+  }
+  if (!positiveFinite(translation_stiffness)) {
+    return fail(why, "IkOptions.translation_stiffness must be a finite number > 0");
   }
   if (!(min_damping <= initial_damping && initial_damping <= max_damping)) {
     return fail(why, "IkOptions: need min_damping <= initial_damping <= max_damping");
@@ -103,6 +125,9 @@ struct IkSolver::Impl {
   Eigen::VectorXd row_weight;                // m: each goal's weight on its rows
   Eigen::MatrixXd jacobian;                  // m x n, unknowns along dofAxis()
   Eigen::VectorXd rho;                       // n: regularisation weight per unknown
+  Eigen::VectorXd step_metric;               // n: K, each unknown's joint stiffness (or 1)
+  body::JointArray<double> joint_reg{};      // rho k_j per joint
+  double translation_reg = 0.0;              // rho_t k_t
   Eigen::VectorXd deviation;                 // n: d, from the reference
   Eigen::VectorXd h;                         // n: -rho d
 
@@ -136,17 +161,35 @@ struct IkSolver::Impl {
   double cost(const body::Pose& pose, const body::Pose& reference, const Eigen::VectorXd& r) const {
     double c = (row_weight.array() * r.array().square()).sum();
     if (layout.translation >= 0) {
-      c += options.translation_regularization *
-           (pose.translation - reference.translation).squaredNorm();
+      c += translation_reg * (pose.translation - reference.translation).squaredNorm();
     }
     for (int j = 0; j < body::kJointCount; ++j) {
       if (layout.count[j] == 0) continue;
       const Eigen::Vector3d v =
           body::quaternionToAxisAngle(reference.rotation[j].conjugate() * pose.rotation[j]);
-      c += options.regularization *
+      c += joint_reg[j] *
            (layout.count[j] == 1 ? std::pow(v.dot(hinge_axis[j]), 2) : v.squaredNorm());
     }
     return c;
+  }
+
+  // K = the joints' stiffness (or 1 for every joint) in the damping, the
+  // regulariser and the cost.
+  void useStiffness(bool stiff) {
+    translation_reg =
+        options.translation_regularization * (stiff ? options.translation_stiffness : 1.0);
+    if (layout.translation >= 0) {
+      step_metric.segment<3>(layout.translation)
+          .setConstant(stiff ? options.translation_stiffness : 1.0);
+      rho.segment<3>(layout.translation).setConstant(translation_reg);
+    }
+    for (int j = 0; j < body::kJointCount; ++j) {
+      const double k = stiff ? options.joint_stiffness[j] : 1.0;
+      joint_reg[j] = options.regularization * k;
+      if (layout.count[j] == 0) continue;
+      step_metric.segment(layout.first[j], layout.count[j]).setConstant(k);
+      rho.segment(layout.first[j], layout.count[j]).setConstant(joint_reg[j]);
+    }
   }
 
   void computeDeviation(const body::Pose& pose, const body::Pose& reference) {
@@ -214,7 +257,7 @@ struct IkSolver::Impl {
     basis_h = h;
     effective_residual = residual;
     if (any_fixed) effective_residual.noalias() += jacobian * fixed_step;
-    damping_inverse = (rho.array() + lambda2).inverse();
+    damping_inverse = (rho.array() + lambda2 * step_metric.array()).inverse();
     for (int j = 0; j < body::kJointCount; ++j) {
       const int f = layout.first[j];
       if (layout.count[j] == 0) continue;
@@ -410,45 +453,50 @@ struct IkSolver::Impl {
       row += g.residualSize();
     }
     rho.resize(n);
+    step_metric.resize(n);
     deviation.resize(n);
-    if (layout.translation >= 0) {
-      rho.segment<3>(layout.translation).setConstant(options.translation_regularization);
-    }
     for (int j = 0; j < body::kJointCount; ++j) {
-      if (layout.count[j] == 0) continue;
-      rho.segment(layout.first[j], layout.count[j]).setConstant(options.regularization);
       if (layout.count[j] == 1) hinge_axis[j] = body::jointAxes(j).flexion_axis;
     }
 
     // With an explicit reference the pull towards it matters even once the
     // goals are met, so the descent runs until C stops decreasing.
     const bool stop_when_met = !problem.reference.has_value();
+    useStiffness(true);
     IkResult best = descend(clamped_start, reference, goals, stop_when_met);
-    // Restarts, only when the goals were not met: from the rest rotation of
-    // every moving joint, then from the middle of each one's range, then
-    // from random points of the ranges; each with the root moved rigidly
-    // onto the position goals.
+    // Restarts, only when the goals were not met: from the same start
+    // without the stiffness, then from the rest rotation of every moving
+    // joint, the middle of each one's range and random points of the ranges,
+    // each with the root moved rigidly onto the position goals.
     std::uint64_t random_state = 0x9E3779B97F4A7C15ull;  // the same seeds on every platform
     for (int restart = 1; restart <= options.restarts && !best.converged; ++restart) {
       body::Pose seed = clamped_start;
-      for (int j = 0; j < body::kJointCount; ++j) {
+      for (int j = 0; j < body::kJointCount && restart > 1; ++j) {
         if (layout.count[j] == 0 || !body::jointRange(j).limited) continue;
         const body::JointRange& r = body::jointRange(j);
-        if (restart == 1) {
+        if (restart == 2) {
           seed.rotation[j] = Eigen::Quaterniond::Identity();
         } else {
           // The middle of the range, then random points of the anatomical box.
-          const double u = restart == 2 ? 0.5 : unitRandom(&random_state);
-          const double v = restart == 2 ? 0.5 : unitRandom(&random_state);
-          const double w = restart == 2 ? 0.5 : unitRandom(&random_state);
+          const double u = restart == 3 ? 0.5 : unitRandom(&random_state);
+          const double v = restart == 3 ? 0.5 : unitRandom(&random_state);
+          const double w = restart == 3 ? 0.5 : unitRandom(&random_state);
           seed.rotation[j] = body::clampJointToLimits(
               j, body::fromAnatomical(j, {r.min_flexion + u * (r.max_flexion - r.min_flexion),
                                           r.min_abduction + v * (r.max_abduction - r.min_abduction),
                                           r.min_twist + w * (r.max_twist - r.min_twist)}));
         }
       }
-      alignRootRigidly(goals, &seed);
+      if (restart > 1) alignRootRigidly(goals, &seed);
+      // A restart looks for any solution: its steps ignore the stiffness
+      // (which shapes the path from a given start), so stiff joints such as
+      // the trunk move as freely as the limbs.
+      useStiffness(false);
       IkResult candidate = descend(body::clampToLimits(seed), reference, goals, stop_when_met);
+      // Compared by the objective with the stiffness, as the first descent.
+      useStiffness(true);
+      goalResiduals(body::forwardKinematics(skeleton, candidate.pose), goals, &trial_residual);
+      candidate.cost = cost(candidate.pose, reference, trial_residual);
       candidate.iterations += best.iterations;
       if (candidate.cost < best.cost) {
         best = std::move(candidate);

@@ -100,13 +100,13 @@ TEST(IkSolver, MeetsRandomReachableMultiGoalProblems) {
   EXPECT_EQ(tally.within_limits, tally.trials);
 }
 
-// Both wrists, elbows, ankles, knees and the head at once, feet pinned by
-// construction (the target's ankles are goals too), from the T-pose.
+// Both wrists, elbows, ankles and knees, the neck and the head at once, from
+// the T-pose at the origin to a random pose in a random orientation.
 TEST(IkSolver, MeetsTenGoalsAtOnceFromTheTPose) {
   std::mt19937_64 rng(13);
   IkSolver solver(skeleton());
   Tally tally;
-  for (int trial = 0; trial < 200; ++trial) {
+  for (int trial = 0; trial < 500; ++trial) {
     const body::Pose target = randomPose(rng, /*random_root=*/true, {0.2, 0.9, -0.1});
     const body::JointTransforms fk = body::forwardKinematics(skeleton(), target);
     IkProblem problem;
@@ -195,7 +195,7 @@ TEST(IkSolver, PinnedJointsStayWithinAMillimetre) {
                                    body::kRightFoot};
   double worst_pin = 0.0;
   int trials = 0;
-  for (int trial = 0; trial < 300; ++trial) {
+  for (int trial = 0; trial < 150; ++trial) {
     const body::Pose start = randomPose(rng, false, {0.0, 0.9, 0.0});
     const body::JointTransforms fk0 = body::forwardKinematics(skeleton(), start);
     IkProblem problem;

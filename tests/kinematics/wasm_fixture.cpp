@@ -216,6 +216,8 @@ std::vector<Case> solveCases() {
     c.problem.free_joints[body::kSpine1] = false;
     c.problem.free_translation = false;
     c.options.regularization = 1e-3;
+    c.options.joint_stiffness[body::kLeftShoulder] = 3.0;
+    c.options.translation_stiffness = 2.0;
     cases.push_back(c);
   }
   {  // An unreachable goal: the arm ends stretched towards it.

@@ -7,22 +7,24 @@
 //
 // Objective over the pose x (joint rotations and root translation):
 //
-//   C(x) = sum_g w_g |r_g(x)|^2 + rho * sum_j |log(q_ref,j^-1 q_j)|^2
-//                                + rho_t * |t - t_ref|^2
+//   C(x) = sum_g w_g |r_g(x)|^2 + rho * sum_j k_j |log(q_ref,j^-1 q_j)|^2
+//                                + rho_t * k_t |t - t_ref|^2
 //
 // with the goal residuals r_g of ik_goal.h, the reference pose (default: the
-// start pose) and the regularisation weights rho (per radian^2) and rho_t
-// (per metre^2); the sums run over the unknowns of ik_jacobian.h.
+// start pose), the regularisation weights rho (per radian^2) and rho_t
+// (per metre^2) and the joints' stiffness k_j, k_t; the sums run over the
+// unknowns of ik_jacobian.h.
 //
 // Each iteration linearises the residuals (Jacobian J, m x n; weights
 // W = diag(w), m x m; deviation from the reference d, n) and takes the
 // Levenberg-Marquardt / damped-least-squares step
 //
-//   dq = (J^T W J + lambda^2 I + rho I)^-1 (J^T W e - rho d),   e = -r,
+//   dq = (J^T W J + lambda^2 K + rho K)^-1 (J^T W e - rho K d),   e = -r,
 //
-// solved as the n x n system when m > n and otherwise through the m x m
-// identity dq = D^-1 (h + J^T (W^-1 + J D^-1 J^T)^-1 (e - J D^-1 h)) with
-// D = lambda^2 I + rho I and h = -rho d (cheap: m is 3 per goal, n up to 73).
+// (K = diag of the joints' stiffness, 1 for a limb), solved as the n x n
+// system when m > n and otherwise through the m x m identity
+// dq = D^-1 (h + J^T (W^-1 + J D^-1 J^T)^-1 (e - J D^-1 h)) with
+// D = (lambda^2 + rho) K and h = -rho K d (cheap: m is 3 per goal, n up to 75).
 // The step is capped at max_step radians per joint, applied
 // (q_j <- q_j exp(d_j)) and every moved joint is projected back into its
 // anatomical range with body::clampJointToLimits, so every iterate (and the
@@ -53,6 +55,10 @@
 
 namespace mannequin::kinematics {
 
+// How reluctant each joint is to move (see IkOptions::joint_stiffness): the
+// trunk stiffer than the limbs, so a dragged hand moves the arm first.
+body::JointArray<double> defaultJointStiffness();
+
 struct IkOptions {
   int max_iterations = 100;
   double position_tolerance = 1e-4;     // metres: a position goal (or pin) closer than this is met
@@ -65,13 +71,22 @@ struct IkOptions {
   double max_damping = 1e8;                  // ...and the solve gives up above this
   double max_step = 0.5;             // radians per joint (and metres of translation) per iteration
   double function_tolerance = 1e-6;  // stop when an accepted step lowers C by less than this * C
-  // When the goals are not met, solve again from up to this many other
-  // starts and keep the lowest C (limits make the problem non-convex): the
-  // rest pose of the moving joints, the middle of their ranges, then
-  // pseudo-random points of the ranges (a fixed sequence: the same on every
-  // platform), each with the root moved rigidly onto the position goals.
-  // Use 0 for a drag, which must stay continuous.
-  int restarts = 4;
+  // When the goals are not met, solve again up to this many times and keep
+  // the lowest C (limits make the problem non-convex): from the same start
+  // with every joint equally stiff, then from the rest pose of the moving
+  // joints, the middle of their ranges and pseudo-random points of the
+  // ranges (a fixed sequence: the same on every platform), each with the
+  // root moved rigidly onto the position goals; restarts ignore
+  // joint_stiffness. Use 0 for a drag, which must stay continuous.
+  int restarts = 5;
+  // Per joint (index 0: the global orientation) and for the root
+  // translation: a factor > 0 on that joint's damping and regularisation.
+  // The step is the least-norm one in the metric diag(stiffness), so a
+  // stiffer joint takes a smaller share of the motion (a dragged hand moves
+  // the arm before the spine). It changes which solution is found, not
+  // whether the goals are met.
+  body::JointArray<double> joint_stiffness = defaultJointStiffness();
+  double translation_stiffness = 20.0;
 
   // Every number finite and positive, min_damping <= initial_damping <=
   // max_damping, max_iterations >= 1, restarts >= 0. Otherwise *why names the field.
