@@ -205,14 +205,11 @@ std::vector<Case> solveCases() {
     for (int j : {body::kLeftElbow, body::kRightKnee, body::kLeftWrist, body::kRightAnkle}) {
       c.problem.goals.push_back(kin::imageGoal(j, camera, camera.project(fk.position[j]), 0.5));
     }
-    // A reference near the target: a well-posed optimum (the comparison
-    // needs problems whose solution does not hinge on rounding).
-    body::Pose reference = target;
-    reference.rotation[body::kLeftElbow] = body::clampJointToLimits(
-        body::kLeftElbow, reference.rotation[body::kLeftElbow] *
-                              Eigen::Quaterniond(Eigen::AngleAxisd(
-                                  0.2, body::jointAxes(body::kLeftElbow).flexion_axis)));
-    c.problem.reference = reference;
+    // The reference is the target itself: a unique optimum the descent
+    // reaches tightly. (Where the optimum is flat, e.g. a reference that
+    // disagrees with the goals, where a descent stops depends on rounding,
+    // and native and wasm libm round differently in the last bit.)
+    c.problem.reference = target;
     c.problem.free_joints[body::kSpine1] = false;
     c.problem.free_translation = false;
     c.options.regularization = 1e-3;
