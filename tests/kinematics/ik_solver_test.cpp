@@ -17,6 +17,7 @@ namespace {
 
 using testing::randomJointRotation;
 using testing::randomPose;
+using testing::trials;
 
 const body::Skeleton& skeleton() {
   static const body::Skeleton s = body::Skeleton::fromShape({});
@@ -35,10 +36,10 @@ body::Pose standingPose() {
 }
 
 struct Tally {
-  int trials = 0, met = 0, within_limits = 0;
+  int count = 0, met = 0, within_limits = 0;
   double worst = 0.0;
   void add(const IkResult& r, double tol) {
-    ++trials;
+    ++count;
     const double e = *std::max_element(r.goal_errors.begin(), r.goal_errors.end());
     worst = std::max(worst, e);
     if (e < tol) ++met;
@@ -57,7 +58,7 @@ TEST(IkSolver, MeetsRandomReachableWristGoalsWithTheArmFree) {
     const int elbow = side ? body::kRightElbow : body::kLeftElbow;
     const int wrist = side ? body::kRightWrist : body::kLeftWrist;
     Tally tally;
-    for (int trial = 0; trial < 500; ++trial) {
+    for (int trial = 0; trial < trials(500); ++trial) {
       body::Pose start = standingPose(), target = standingPose();
       for (int j : {collar, shoulder, elbow}) {
         start.rotation[j] = randomJointRotation(j, rng);
@@ -71,10 +72,10 @@ TEST(IkSolver, MeetsRandomReachableWristGoalsWithTheArmFree) {
           positionGoal(wrist, body::forwardKinematics(skeleton(), target).position[wrist]));
       tally.add(solver.solve(start, problem), 1e-3);
     }
-    std::printf("arm %d: %d / %d met within 1 mm, worst %.2e m\n", side, tally.met, tally.trials,
+    std::printf("arm %d: %d / %d met within 1 mm, worst %.2e m\n", side, tally.met, tally.count,
                 tally.worst);
-    EXPECT_GE(tally.met, 0.99 * tally.trials);
-    EXPECT_EQ(tally.within_limits, tally.trials);
+    EXPECT_GE(tally.met, 0.99 * tally.count);
+    EXPECT_EQ(tally.within_limits, tally.count);
   }
 }
 
@@ -83,7 +84,7 @@ TEST(IkSolver, MeetsRandomReachableMultiGoalProblems) {
   std::mt19937_64 rng(12);
   IkSolver solver(skeleton());
   Tally tally;
-  for (int trial = 0; trial < 1000; ++trial) {
+  for (int trial = 0; trial < trials(1000); ++trial) {
     const body::Pose target = randomPose(rng, /*random_root=*/false, {0.0, 0.9, 0.0});
     const body::Pose start = randomPose(rng, /*random_root=*/false, {0.1, 0.8, 0.1});
     const body::JointTransforms fk = body::forwardKinematics(skeleton(), target);
@@ -94,10 +95,10 @@ TEST(IkSolver, MeetsRandomReachableMultiGoalProblems) {
     }
     tally.add(solver.solve(start, problem), 1e-3);
   }
-  std::printf("multi-goal: %d / %d met within 1 mm, worst %.2e m\n", tally.met, tally.trials,
+  std::printf("multi-goal: %d / %d met within 1 mm, worst %.2e m\n", tally.met, tally.count,
               tally.worst);
-  EXPECT_GE(tally.met, 0.99 * tally.trials);
-  EXPECT_EQ(tally.within_limits, tally.trials);
+  EXPECT_GE(tally.met, 0.99 * tally.count);
+  EXPECT_EQ(tally.within_limits, tally.count);
 }
 
 // Both wrists, elbows, ankles and knees, the neck and the head at once, from
@@ -106,7 +107,7 @@ TEST(IkSolver, MeetsTenGoalsAtOnceFromTheTPose) {
   std::mt19937_64 rng(13);
   IkSolver solver(skeleton());
   Tally tally;
-  for (int trial = 0; trial < 500; ++trial) {
+  for (int trial = 0; trial < trials(500); ++trial) {
     const body::Pose target = randomPose(rng, /*random_root=*/true, {0.2, 0.9, -0.1});
     const body::JointTransforms fk = body::forwardKinematics(skeleton(), target);
     IkProblem problem;
@@ -117,10 +118,10 @@ TEST(IkSolver, MeetsTenGoalsAtOnceFromTheTPose) {
     }
     tally.add(solver.solve(body::Pose(), problem), 1e-3);
   }
-  std::printf("ten goals: %d / %d met within 1 mm, worst %.2e m\n", tally.met, tally.trials,
+  std::printf("ten goals: %d / %d met within 1 mm, worst %.2e m\n", tally.met, tally.count,
               tally.worst);
-  EXPECT_GE(tally.met, 0.99 * tally.trials);
-  EXPECT_EQ(tally.within_limits, tally.trials);
+  EXPECT_GE(tally.met, 0.99 * tally.count);
+  EXPECT_EQ(tally.within_limits, tally.count);
 }
 
 // Only the shoulder and elbow move; the goal is 2 m away in a direction the
@@ -172,7 +173,7 @@ TEST(IkSolver, GoalBeyondTheLimitsEndsNoFartherThanAnySampledPose) {
     EXPECT_TRUE(body::withinLimits(result.pose));
     EXPECT_GT(result.goal_errors[0], 0.01) << "the test needs a goal the limits keep out of reach";
     double sampled = 1e9;
-    for (int k = 0; k < 20000; ++k) {
+    for (int k = 0; k < trials(20000); ++k) {
       body::Pose pose = start;
       for (int j : {body::kLeftCollar, body::kLeftShoulder, body::kLeftElbow}) {
         pose.rotation[j] = randomJointRotation(j, rng);
@@ -194,8 +195,8 @@ TEST(IkSolver, PinnedJointsStayWithinAMillimetre) {
   const std::vector<int> pinned = {body::kLeftAnkle, body::kRightAnkle, body::kLeftFoot,
                                    body::kRightFoot};
   double worst_pin = 0.0;
-  int trials = 0;
-  for (int trial = 0; trial < 150; ++trial) {
+  int count = 0;
+  for (int trial = 0; trial < trials(150); ++trial) {
     const body::Pose start = randomPose(rng, false, {0.0, 0.9, 0.0});
     const body::JointTransforms fk0 = body::forwardKinematics(skeleton(), start);
     IkProblem problem;
@@ -207,9 +208,9 @@ TEST(IkSolver, PinnedJointsStayWithinAMillimetre) {
     const body::JointTransforms fk = body::forwardKinematics(skeleton(), result.pose);
     for (int j : pinned) worst_pin = std::max(worst_pin, (fk.position[j] - fk0.position[j]).norm());
     EXPECT_TRUE(body::withinLimits(result.pose));
-    ++trials;
+    ++count;
   }
-  std::printf("pins: worst displacement %.2e m over %d trials\n", worst_pin, trials);
+  std::printf("pins: worst displacement %.2e m over %d trials\n", worst_pin, count);
   EXPECT_LT(worst_pin, 1e-3);
 }
 
@@ -245,8 +246,8 @@ TEST(IkSolver, DragFollowsTheGoalWithoutThePinsCreeping) {
 TEST(IkSolver, MeetsReachableOrientationGoals) {
   std::mt19937_64 rng(19);
   IkSolver solver(skeleton());
-  int met = 0, trials = 0;
-  for (int trial = 0; trial < 200; ++trial) {
+  int met = 0, count = 0;
+  for (int trial = 0; trial < trials(200); ++trial) {
     const body::Pose target = randomPose(rng, false, {0.0, 0.9, 0.0});
     const body::JointTransforms fk = body::forwardKinematics(skeleton(), target);
     IkProblem problem;
@@ -255,13 +256,13 @@ TEST(IkSolver, MeetsReachableOrientationGoals) {
     problem.goals.push_back(orientationGoal(body::kHead, fk.rotation[body::kHead]));
     const IkResult result = solver.solve(standingPose(), problem);
     EXPECT_TRUE(body::withinLimits(result.pose));
-    ++trials;
+    ++count;
     if (result.goal_errors[0] < 1e-2 && result.goal_errors[1] < 1e-3 &&
         result.goal_errors[2] < 1e-2) {
       ++met;
     }
   }
-  EXPECT_GE(met, 0.99 * trials);
+  EXPECT_GE(met, 0.99 * count);
 }
 
 ImageCamera frontCamera() {
@@ -295,26 +296,34 @@ TEST(IkSolver, MeetsImageGoalsThroughAnOrthographicCamera) {
   std::mt19937_64 rng(23);
   const ImageCamera camera = frontCamera();
   IkSolver solver(skeleton());
-  int met = 0, trials = 0;
-  for (int trial = 0; trial < 200; ++trial) {
+  int met = 0, count = 0;
+  for (int trial = 0; trial < trials(200); ++trial) {
     const body::Pose target = randomPose(rng, false, {0.0, 0.9, 0.0});
     const body::JointTransforms fk = body::forwardKinematics(skeleton(), target);
     IkProblem problem;
     for (int j = 0; j < body::kJointCount; ++j) {
       problem.goals.push_back(imageGoal(j, camera, camera.project(fk.position[j])));
     }
+    // Start: every joint turned 0.15 rad about a random axis, then clamped.
     body::Pose start = target;
+    std::normal_distribution<double> normal(0.0, 1.0);
     for (int j = 1; j < body::kJointCount; ++j) {
+      const Eigen::Vector3d axis(normal(rng), normal(rng), normal(rng));
       start.rotation[j] = body::clampJointToLimits(
-          j, target.rotation[j] *
-                 body::axisAngleToQuaternion(0.15 * Eigen::Vector3d::Random().normalized()));
+          j, target.rotation[j] * body::axisAngleToQuaternion(0.15 * axis.normalized()));
     }
     const IkResult result = solver.solve(start, problem);
     EXPECT_TRUE(body::withinLimits(result.pose));
-    ++trials;
-    if (*std::max_element(result.goal_errors.begin(), result.goal_errors.end()) < 0.2) ++met;
+    ++count;
+    const double worst = *std::max_element(result.goal_errors.begin(), result.goal_errors.end());
+    if (worst < 0.2) {
+      ++met;
+    } else {
+      std::printf("image goals, trial %d: worst %.2f px after %d iterations\n", trial, worst,
+                  result.iterations);
+    }
   }
-  EXPECT_GE(met, 0.99 * trials);
+  EXPECT_GE(met, 0.99 * count);
 }
 
 TEST(IkSolver, RegularisationPullsTheFreeDirectionsTowardsTheReference) {
@@ -375,7 +384,7 @@ TEST(IkSolver, GoalsAlreadyMetNeedNoIteration) {
 TEST(IkSolver, ReusedSolverGivesTheSameResultAsAFreshOne) {
   std::mt19937_64 rng(29);
   IkSolver reused(skeleton());
-  for (int trial = 0; trial < 20; ++trial) {
+  for (int trial = 0; trial < trials(20); ++trial) {
     const body::Pose target = randomPose(rng, false, {0.0, 0.9, 0.0});
     const body::JointTransforms fk = body::forwardKinematics(skeleton(), target);
     IkProblem problem;

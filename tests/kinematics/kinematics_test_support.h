@@ -7,6 +7,17 @@
 
 namespace mannequin::kinematics::testing {
 
+// How many trials a randomised property test runs: all of them in optimised
+// builds; a tenth in unoptimised (sanitizer) builds, which run about 100x
+// slower and are there to find memory errors, not to measure rates.
+inline int trials(int count) {
+#ifdef NDEBUG
+  return count;
+#else
+  return count / 10 > 0 ? count / 10 : 1;
+#endif
+}
+
 // A rotation of joint j drawn uniformly over its anatomical box (flexion,
 // abduction, twist) and rejected until it lies inside the swing region.
 inline Eigen::Quaterniond randomJointRotation(int joint, std::mt19937_64& rng) {

@@ -24,15 +24,21 @@
 // (K = diag of the joints' stiffness, 1 for a limb), solved as the n x n
 // system when m > n and otherwise through the m x m identity
 // dq = D^-1 (h + J^T (W^-1 + J D^-1 J^T)^-1 (e - J D^-1 h)) with
-// D = (lambda^2 + rho) K and h = -rho K d (cheap: m is 3 per goal, n up to 75).
-// The step is capped at max_step radians per joint, applied
-// (q_j <- q_j exp(d_j)) and every moved joint is projected back into its
-// anatomical range with body::clampJointToLimits, so every iterate (and the
-// returned pose) is within limits. A step that does not lower C is rejected
-// and lambda^2 grows tenfold; an accepted one lowers lambda^2 tenfold. A
-// hinge at the end of its range whose step would push it past the end is
-// held for that iteration (its unknown gets an infinite damping), so the
-// rest of the chain takes up the motion.
+// D = (lambda^2 + rho) K and h = -rho K d (cheap: m is 3 per goal, n at most 59).
+// The step is capped at max_step radians per joint and applied
+// (q_j <- q_j exp(d_j)). Limits, so that every iterate (and the returned
+// pose) is within them:
+//   - a joint that sits on a limit (twist at an end of its interval, swing
+//     on its superellipse, a hinge at an end) and whose step pushes out of
+//     it has the outward normal of that limit held (its unknown in that
+//     direction gets an infinite damping): it slides along the limit;
+//   - a joint whose step crosses a limit is projected back into its range
+//     with body::clampJointToLimits and fixed at that clamped step, and the
+//     step of the others is solved again, so the rest of the chain makes up
+//     for what the limit refused (up to 4 passes per trial);
+//   - every moved joint of the trial pose is clamped.
+// A trial that does not lower C is rejected and lambda^2 grows tenfold; an
+// accepted one lowers lambda^2 tenfold.
 //
 // It stops when every goal is within its tolerance (only when no explicit
 // reference is given: with one, the pull towards it matters even once the
@@ -41,8 +47,8 @@
 // their start rotation.
 //
 // The regulariser trades accuracy for naturalness: near a solution a goal
-// misses by about rho / w * (angle from the reference) / (lever arm); with
-// the defaults that is a few micrometres per radian.
+// misses by about rho k / w * (angle from the reference) / (lever arm);
+// with the defaults that is at most some tens of micrometres per radian.
 #pragma once
 
 #include <memory>
@@ -109,7 +115,7 @@ struct IkProblem {
 struct IkResult {
   body::Pose pose;                  // within limits (body::withinLimits)
   std::vector<double> goal_errors;  // per goal, in order: metres, radians or pixels (ik_goal.h)
-  int iterations = 0;               // accepted and rejected trial steps counted once per iteration
+  int iterations = 0;               // linearisations, summed over the restarts
   bool converged = false;           // every goal within its tolerance
   double cost = 0.0;                // C at the returned pose
 };
