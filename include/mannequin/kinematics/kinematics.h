@@ -15,8 +15,11 @@
 //   kin::IkResult result = kin::solveIk(skeleton, pose, problem);
 //   // result.pose is within limits; result.goal_errors[i] is goal i's miss.
 //
-// For a drag keep one kin::IkSolver and call solve() every frame from the
-// previous frame's result, with the pins taken once at the start of the drag.
+// For a drag keep one kin::IkSolver (options.restarts = 0, so the pose stays
+// continuous) and call solve() every frame from the previous frame's result,
+// with the pins taken once at the start of the drag. The joints' stiffness
+// (IkOptions::joint_stiffness) decides how the motion is shared: by default
+// the trunk is stiffer than the limbs.
 //
 //   ik_goal.h      goals (position, orientation, pin, 2D image point) and the
 //                  orthographic camera of 2D goals; residual definitions
