@@ -3,6 +3,8 @@ file(GLOB MANNEQUIN_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cl
 if(MANNEQUIN_CLI_SOURCES)
   add_executable(mannequin ${MANNEQUIN_CLI_SOURCES})
   target_link_libraries(mannequin PRIVATE CLI11::CLI11)
+  # The shipped model, found from any working directory.
+  target_compile_definitions(mannequin PRIVATE MANNEQUIN_DEFAULT_MODEL="${PROJECT_SOURCE_DIR}/models/interpreter.pt")
   foreach(lib mannequin_body mannequin_kinematics mannequin_poses mannequin_export mannequin_sketch
               mannequin_synth mannequin_eval mannequin_interpret mannequin_server)
     if(TARGET ${lib})

@@ -92,6 +92,8 @@ void quadrantSemiAxes(const JointRange& r, double f, double a, double* F, double
 bool swingInside(const JointRange& r, double f, double a, double tol) {
   double F, A;
   quadrantSemiAxes(r, f, a, &F, &A);
+  // A zero range (hinges, one-sided ranges at 0) is a segment, not an ellipse.
+  if (F <= 0 || A <= 0) return std::abs(f) <= F + tol && std::abs(a) <= A + tol;
   F += tol;
   A += tol;
   if (std::abs(f) > F || std::abs(a) > A) return false;

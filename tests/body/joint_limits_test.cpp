@@ -52,6 +52,9 @@ TEST(JointLimits, KneeAndElbowAreHinges) {
   EXPECT_FALSE(jointWithinLimits(kLeftKnee, fromAnatomical(kLeftKnee, {30 * kDeg, 10 * kDeg, 0})));
   EXPECT_FALSE(jointWithinLimits(kRightElbow, fromAnatomical(kRightElbow, {90 * kDeg, 0, 20 * kDeg})));
   EXPECT_FALSE(jointWithinLimits(kRightElbow, fromAnatomical(kRightElbow, {160 * kDeg, 0, 0})));
+  // Zero tolerance works on hinges too (a zero range is a segment, not 0/0).
+  EXPECT_TRUE(jointWithinLimits(kLeftKnee, fromAnatomical(kLeftKnee, {0.5, 0, 0}), 0.0));
+  EXPECT_TRUE(jointWithinLimits(kLeftKnee, Eigen::Quaterniond::Identity(), 0.0));
   // A clamped hyperextended knee is straight.
   const Eigen::Quaterniond straight = clampJointToLimits(kLeftKnee, fromAnatomical(kLeftKnee, {-20 * kDeg, 0, 0}));
   EXPECT_LT(straight.angularDistance(Eigen::Quaterniond::Identity()), 1e-9);

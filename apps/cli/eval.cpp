@@ -1,0 +1,46 @@
+// mannequin eval [--model FILE] [--count N] [--seed S] [--json OUT]
+#include <cstdio>
+
+#include "command.h"
+#include "mannequin/export/pose_json.h"
+#include "mannequin/interpret/evaluation.h"
+
+namespace mannequin::cli {
+namespace {
+
+class EvalCommand : public Command {
+ public:
+  CLI::App* add(CLI::App& parent) override {
+    CLI::App* sub = parent.add_subcommand(
+        "eval", "Measure a model on a synthetic test split in a held-out style (the paper's Table 2 metrics)");
+    sub->add_option("--model", model_, "Interpreter model")->capture_default_str();
+    sub->add_option("--count", count_, "Sketches in the split")->capture_default_str()->check(CLI::Range(1, 100000));
+    sub->add_option("--seed", seed_, "Seed of the split")->capture_default_str();
+    sub->add_option("--json", json_, "Also write the numbers to this JSON file");
+    return sub;
+  }
+
+  int run() override {
+    const interpret::EvalResult e = interpret::evaluateModel(model_, interpret::heldOutStyle(seed_), count_);
+    std::printf("held-out style split: %d sketches (seed %llu)\n\n", e.count, static_cast<unsigned long long>(seed_));
+    std::printf("| Chamfer (m) | MPJPE (m) | Joint2D (px) | MPVPE (m) | PA-MPJPE (m) | PA-MPJPE 12 limbs (m) |\n");
+    std::printf("|---|---|---|---|---|---|\n");
+    std::printf("| %.4f | %.4f | %.2f | %.4f | %.4f | %.4f |\n\n", e.chamfer, e.mpjpe, e.joint2d_px, e.mpvpe, e.pa_mpjpe,
+                e.pa_mpjpe_limbs);
+    std::printf("lifted (before fitting) PA-MPJPE 12 limbs: %.4f m\n", e.lifted_pa_mpjpe_limbs);
+    std::printf("reference, perfect 2D with zero depth:     %.4f m\n", e.flat_pa_mpjpe_limbs);
+    std::printf("median interpretation time: %.1f ms\n", e.median_ms);
+    if (!json_.empty()) exporter::writeTextFile(json_, e.toJson().dump(2) + "\n");
+    return 0;
+  }
+
+ private:
+  std::string model_ = MANNEQUIN_DEFAULT_MODEL, json_;
+  int count_ = 500;
+  std::uint64_t seed_ = 900001;
+};
+
+MANNEQUIN_REGISTER_COMMAND(EvalCommand, 70)
+
+}  // namespace
+}  // namespace mannequin::cli

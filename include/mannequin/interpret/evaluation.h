@@ -1,0 +1,34 @@
+// Evaluation of a model on a synthetic test split drawn in a held-out
+// style: another seed and other artist-style parameters than training
+// (looser lines, other proportions, more hidden lines drawn, 40% of views
+// non-frontal), so the numbers say something about sketches the model has
+// not seen. Metrics as in the paper's Table 2, after rigid alignment:
+// Chamfer distance, MPJPE, 2D joint error, MPVPE; plus PA-MPJPE.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "mannequin/synth/sample.h"
+
+namespace mannequin::interpret {
+
+// The held-out style (docs/model-card.md); `seed` picks the split.
+synth::SynthOptions heldOutStyle(std::uint64_t seed = 900001);
+
+struct EvalResult {
+  int count = 0;
+  double chamfer = 0, mpjpe = 0, joint2d_px = 0, mpvpe = 0, pa_mpjpe = 0, pa_mpjpe_limbs = 0;  // metres / pixels
+  double lifted_pa_mpjpe_limbs = 0;  // the network's reading before fitting
+  double flat_pa_mpjpe_limbs = 0;    // reference: perfect 2D joints, zero depth
+  double median_ms = 0;              // interpretation time per sketch
+  nlohmann::json toJson() const;
+};
+
+// Interprets `count` sketches of the split; 2D errors are in pixels of a
+// 512-pixel canvas.
+EvalResult evaluateModel(const std::string& model_path, const synth::SynthOptions& split, int count);
+
+}  // namespace mannequin::interpret

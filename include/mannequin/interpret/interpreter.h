@@ -1,0 +1,90 @@
+// Inference: a sketch in, a posed mannequin out, in milliseconds.
+//
+//   1. normalise and rasterise (the same sketch::Rasterizer as training)
+//   2. the network: 2D joints + confidence, part masks, lifted rotations
+//      and shape (network.h)
+//   3. fitting: a weak-perspective camera from the lifted joints to the
+//      predicted 2D joints, then IK with 2D goals on every joint (weighted by
+//      confidence), joint limits and a pull towards the lifted pose, so the
+//      mannequin lines up with the drawing and keeps the lifted depth
+//   4. depth alternatives: for each clearly foreshortened limb segment, the
+//      other reading (distal joint mirrored through the image plane),
+//      solved again within limits and ranked by how well it still fits
+//   5. each input stroke's body part, by voting the part masks along it
+//
+// The pose is in the sketch's camera frame (x right, y up, z toward the
+// viewer), pelvis at the origin; image coordinates are the input's own.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "mannequin/body/body.h"
+#include "mannequin/interpret/network.h"
+#include "mannequin/kinematics/ik_goal.h"
+#include "mannequin/sketch/raster.h"
+
+namespace mannequin::interpret {
+
+struct InterpretOptions {
+  bool fit = true;                // run step 3 (else the lifted pose is returned)
+  int max_alternatives = 3;       // step 4; 0 to skip
+  // Pull towards the lifted pose per rad^2, against 2D residuals measured in
+  // metres at the fitted scale (kinematics::imageGoal): 1e-4 lets the 2D
+  // goals win where they disagree and keeps the lifted depth where they are silent.
+  double prior_weight = 1e-4;
+  double min_confidence = 0.05;   // joints below this get no 2D goal
+  int fit_iterations = 40;
+};
+
+struct Alternative {
+  body::Pose pose;            // camera frame, like InterpretResult::pose
+  std::string description;    // e.g. "left forearm toward the viewer"
+  double score = 0.0;         // in (0, 1]; higher is more plausible
+};
+
+struct InterpretResult {
+  body::Pose pose;    // fitted, within limits, camera frame, pelvis at the origin
+  body::Pose lifted;  // the network's reading before fitting (within limits)
+  body::BodyShape shape;
+  // Weak-perspective camera mapping the camera frame to the input's image
+  // pixels: u = offset.x + scale * x, v = offset.y - scale * y.
+  double scale = 1.0;
+  Eigen::Vector2d offset = Eigen::Vector2d::Zero();
+  body::JointArray<Eigen::Vector2d> detected;  // network's 2D joints, input pixels
+  body::JointArray<double> confidence{};       // [0, 1]
+  std::vector<std::optional<body::BodyPart>> stroke_parts;  // per input stroke
+  std::vector<Alternative> alternatives;                    // best first
+  double normalize_ms = 0, network_ms = 0, fit_ms = 0, total_ms = 0;
+
+  Eigen::Vector2d project(const Eigen::Vector3d& camera_point) const {
+    return {offset.x() + scale * camera_point.x(), offset.y() - scale * camera_point.y()};
+  }
+};
+
+class Interpreter {
+ public:
+  // Loads the model once; throws InputError if it cannot.
+  explicit Interpreter(const std::string& model_path, int threads = 1);
+  ~Interpreter();
+  Interpreter(Interpreter&&) noexcept;
+  Interpreter& operator=(Interpreter&&) noexcept;
+
+  // Throws InputError for an empty or invalid sketch. Not thread-safe.
+  InterpretResult interpret(const sketch::Sketch& sketch, const InterpretOptions& options = {});
+  const nlohmann::json& metadata() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// The pose JSON (docs/formats.md, frame "camera") of a result: all 24 joints
+// with position and image, global_orient, body_pose, shape, parts per
+// stroke, confidence, alternatives and timing_ms.
+nlohmann::json resultToJson(const InterpretResult& result);
+
+}  // namespace mannequin::interpret

@@ -1,0 +1,87 @@
+#include "mannequin/interpret/evaluation.h"
+
+#include <algorithm>
+
+#include "mannequin/eval/metrics.h"
+#include "mannequin/interpret/interpreter.h"
+
+namespace mannequin::interpret {
+
+synth::SynthOptions heldOutStyle(std::uint64_t seed) {
+  synth::SynthOptions o;
+  o.seed = seed;
+  synth::AugmentOptions& a = o.augment;
+  a.preset = "held-out";
+  a.jitter_sigma = 0.006;
+  a.wobble_amplitude = 0.007;
+  a.part_translate_sigma = 0.015;
+  a.limb_length_sigma = 0.14;
+  a.head_size_sigma = 0.18;
+  a.hide_part_probability = 0.03;
+  a.hide_stroke_probability = 0.05;
+  a.hide_joint_probability = 0.5;
+  a.overshoot_probability = 0.5;
+  a.overshoot_length = 0.035;
+  a.ellipse_overdraw_probability = 0.4;
+  a.break_probability = 0.15;
+  a.rotation_sigma_deg = 5;
+  o.hidden_lines_probability = 0.5;
+  o.poses.shape_sigma = 0.05;
+  o.cameras.front_share = 0.6;
+  o.cameras.three_quarter_share = 0.3;
+  o.cameras.three_quarter_sigma_deg = 20;
+  return o;
+}
+
+nlohmann::json EvalResult::toJson() const {
+  return {{"count", count},
+          {"chamfer_m", chamfer},
+          {"mpjpe_m", mpjpe},
+          {"joint2d_px", joint2d_px},
+          {"mpvpe_m", mpvpe},
+          {"pa_mpjpe_m", pa_mpjpe},
+          {"pa_mpjpe_limbs_m", pa_mpjpe_limbs},
+          {"lifted_pa_mpjpe_limbs_m", lifted_pa_mpjpe_limbs},
+          {"flat_pa_mpjpe_limbs_m", flat_pa_mpjpe_limbs},
+          {"median_ms", median_ms}};
+}
+
+EvalResult evaluateModel(const std::string& model_path, const synth::SynthOptions& split, int count) {
+  Interpreter interpreter(model_path);
+  synth::SampleGenerator generator(split);
+  EvalResult e;
+  std::vector<double> times;
+  for (int i = 0; i < count; ++i) {
+    const synth::SyntheticSample s = generator.generate(std::uint64_t(i));
+    if (s.drawn.rendered.sketch.strokes.empty()) continue;
+    const InterpretResult r = interpreter.interpret(s.drawn.rendered.sketch);
+    times.push_back(r.total_ms);
+    const eval::PoseErrors err = eval::poseErrors(r.pose, r.shape, s.camera_pose, s.body.shape, 800, unsigned(i));
+    e.chamfer += err.chamfer;
+    e.mpjpe += err.mpjpe;
+    e.mpvpe += err.mpvpe;
+    e.pa_mpjpe += err.pa_mpjpe;
+    e.pa_mpjpe_limbs += err.pa_mpjpe_limbs;
+    e.lifted_pa_mpjpe_limbs += eval::poseErrors(r.lifted, r.shape, s.camera_pose, s.body.shape, 0).pa_mpjpe_limbs;
+    double px = 0;
+    for (int j = 0; j < body::kJointCount; ++j) px += (r.detected[j] - s.drawn.rendered.joints_image[j]).norm();
+    e.joint2d_px += px / body::kJointCount * (512.0 / split.canvas);
+    // Flat reference: the true camera-frame joints with their depth removed.
+    body::JointPositions flat = s.drawn.rendered.joints_camera, truth = s.drawn.rendered.joints_camera;
+    for (auto& p : flat) p.z() = 0;
+    const Eigen::MatrixX3d fp = eval::selectJoints(flat, eval::limbJoints()), tp = eval::selectJoints(truth, eval::limbJoints());
+    e.flat_pa_mpjpe_limbs += eval::meanDistance(eval::similarityAlignment(fp, tp).apply(fp), tp);
+    ++e.count;
+  }
+  if (e.count > 0) {
+    for (double* v : {&e.chamfer, &e.mpjpe, &e.mpvpe, &e.pa_mpjpe, &e.pa_mpjpe_limbs, &e.lifted_pa_mpjpe_limbs,
+                      &e.joint2d_px, &e.flat_pa_mpjpe_limbs}) {
+      *v /= e.count;
+    }
+    std::nth_element(times.begin(), times.begin() + times.size() / 2, times.end());
+    e.median_ms = times[times.size() / 2];
+  }
+  return e;
+}
+
+}  // namespace mannequin::interpret

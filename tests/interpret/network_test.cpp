@@ -1,0 +1,87 @@
+#include "mannequin/interpret/network.h"
+
+#include <random>
+
+#include <gtest/gtest.h>
+
+namespace mannequin::interpret {
+namespace {
+
+NetworkConfig tiny() {
+  NetworkConfig c;
+  c.raster_size = 64;
+  c.widths = {8, 16, 24, 32};
+  c.lifter_hidden = 64;
+  return c;
+}
+
+TEST(Network, OutputShapesAndRanges) {
+  torch::manual_seed(0);
+  InterpreterNet net(tiny());
+  net->eval();
+  torch::NoGradGuard guard;
+  const NetworkOutput out = net->forward(torch::rand({2, 1, 64, 64}));
+  EXPECT_EQ(out.heatmap_logits.sizes(), (std::vector<int64_t>{2, 24, 16, 16}));
+  EXPECT_EQ(out.mask_logits.sizes(), (std::vector<int64_t>{2, kMaskClasses, 16, 16}));
+  EXPECT_EQ(out.joints.sizes(), (std::vector<int64_t>{2, 24, 2}));
+  EXPECT_EQ(out.rotations6d.sizes(), (std::vector<int64_t>{2, 24, 6}));
+  EXPECT_EQ(out.shape.sizes(), (std::vector<int64_t>{2, kShapeSize}));
+  EXPECT_LE(out.joints.abs().max().item<float>(), 1.0f);
+  EXPECT_GE(out.confidence.min().item<float>(), 0.0f);
+  EXPECT_LE(out.confidence.max().item<float>(), 1.0f + 1e-5f);
+}
+
+TEST(Network, SixDRepresentationRoundTripsRotations) {
+  std::mt19937_64 rng(1);
+  std::normal_distribution<double> n(0, 1);
+  torch::Tensor m = torch::zeros({50, 3, 3});
+  for (int i = 0; i < 50; ++i) {
+    const Eigen::Matrix3d R = body::axisAngleToQuaternion(Eigen::Vector3d(n(rng), n(rng), n(rng))).toRotationMatrix();
+    for (int a = 0; a < 3; ++a) {
+      for (int b = 0; b < 3; ++b) m[i][a][b] = R(a, b);
+    }
+  }
+  EXPECT_LT((rotationFrom6d(rotationTo6d(m)) - m).abs().max().item<float>(), 1e-5f);
+  // Any 6 numbers give a proper rotation.
+  const torch::Tensor r = rotationFrom6d(torch::randn({20, 6}));
+  const torch::Tensor eye = torch::eye(3).expand({20, 3, 3});
+  EXPECT_LT((torch::matmul(r.transpose(1, 2), r) - eye).abs().max().item<float>(), 1e-5f);
+  EXPECT_LT((torch::linalg_det(r) - 1).abs().max().item<float>(), 1e-5f);
+}
+
+TEST(Network, BatchedForwardKinematicsMatchesTheBodyModule) {
+  std::mt19937_64 rng(2);
+  std::normal_distribution<double> n(0, 0.5);
+  body::Pose pose;
+  for (auto& q : pose.rotation) q = body::axisAngleToQuaternion(Eigen::Vector3d(n(rng), n(rng), n(rng)));
+  const body::Skeleton s = body::Skeleton::fromShape(body::BodyShape{});
+  const body::JointTransforms fk = body::forwardKinematics(s, pose);
+  torch::Tensor rot = torch::zeros({1, 24, 3, 3}, torch::kFloat64), off = torch::zeros({1, 24, 3}, torch::kFloat64);
+  for (int j = 0; j < 24; ++j) {
+    const Eigen::Matrix3d R = pose.rotation[j].toRotationMatrix();
+    for (int a = 0; a < 3; ++a) {
+      off[0][j][a] = s.offset[j][a];
+      for (int b = 0; b < 3; ++b) rot[0][j][a][b] = R(a, b);
+    }
+  }
+  const torch::Tensor p = forwardKinematics(rot, off);
+  for (int j = 0; j < 24; ++j) {
+    const Eigen::Vector3d expected = fk.position[j] - fk.position[0];
+    for (int a = 0; a < 3; ++a) EXPECT_NEAR(p[0][j][a].item<double>(), expected[a], 1e-9);
+  }
+}
+
+TEST(Network, ShapeVectorRoundTrip) {
+  body::BodyShape s;
+  s.stature = 1.82;
+  s.girth = 1.1;
+  s.arm_length = 0.95;
+  const auto v = shapeToVector(s);
+  const body::BodyShape back = shapeFromVector(v.data());
+  EXPECT_NEAR(back.stature, 1.82, 1e-6);
+  EXPECT_NEAR(back.girth, 1.1, 1e-6);
+  EXPECT_NEAR(back.arm_length, 0.95, 1e-6);
+}
+
+}  // namespace
+}  // namespace mannequin::interpret
