@@ -1,15 +1,19 @@
 include(GoogleTest)
 
-# mannequin_add_test(<name> SOURCES <files...> LIBS <targets...>)
-# A GoogleTest executable whose tests are labelled "unit" (run by make test-asan too).
+# mannequin_add_test(<name> SOURCES <files...> LIBS <targets...> [LABEL <label>])
+# A GoogleTest executable whose tests are labelled "unit" (run by make
+# test-asan too) unless another LABEL is given.
 function(mannequin_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "LABEL" "SOURCES;LIBS" ${ARGN})
+  if(NOT ARG_LABEL)
+    set(ARG_LABEL unit)
+  endif()
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     MANNEQUIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}" MANNEQUIN_BINARY_DIR="${PROJECT_BINARY_DIR}")
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
-  gtest_discover_tests(${name} PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} PROPERTIES LABELS ${ARG_LABEL} DISCOVERY_TIMEOUT 60)
 endfunction()
 
 foreach(module body kinematics poses export sketch synth eval interpret server apps)

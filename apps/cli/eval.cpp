@@ -17,11 +17,16 @@ class EvalCommand : public Command {
     sub->add_option("--count", count_, "Sketches in the split")->capture_default_str()->check(CLI::Range(1, 100000));
     sub->add_option("--seed", seed_, "Seed of the split")->capture_default_str();
     sub->add_option("--json", json_, "Also write the numbers to this JSON file");
+    sub->add_option("--sheet", sheet_, "Also draw test sketches next to their predicted and true mannequins (PNG)");
+    sub->add_option("--sheet-count", sheet_count_, "Rows of the sheet")->capture_default_str();
+    sub->add_option("--prior-weight", options_.prior_weight, "Fitting: pull towards the lifted pose")->capture_default_str();
+    sub->add_flag("--no-fit", no_fit_, "Skip the 2D fitting step");
     return sub;
   }
 
   int run() override {
-    const interpret::EvalResult e = interpret::evaluateModel(model_, interpret::heldOutStyle(seed_), count_);
+    options_.fit = !no_fit_;
+    const interpret::EvalResult e = interpret::evaluateModel(model_, interpret::heldOutStyle(seed_), count_, options_);
     std::printf("held-out style split: %d sketches (seed %llu)\n\n", e.count, static_cast<unsigned long long>(seed_));
     std::printf("| Chamfer (m) | MPJPE (m) | Joint2D (px) | MPVPE (m) | PA-MPJPE (m) | PA-MPJPE 12 limbs (m) |\n");
     std::printf("|---|---|---|---|---|---|\n");
@@ -31,11 +36,18 @@ class EvalCommand : public Command {
     std::printf("reference, perfect 2D with zero depth:     %.4f m\n", e.flat_pa_mpjpe_limbs);
     std::printf("median interpretation time: %.1f ms\n", e.median_ms);
     if (!json_.empty()) exporter::writeTextFile(json_, e.toJson().dump(2) + "\n");
+    if (!sheet_.empty()) {
+      interpret::writeEvalSheet(sheet_, model_, interpret::heldOutStyle(seed_), sheet_count_);
+      std::printf("wrote %s\n", sheet_.c_str());
+    }
     return 0;
   }
 
  private:
-  std::string model_ = MANNEQUIN_DEFAULT_MODEL, json_;
+  std::string model_ = MANNEQUIN_DEFAULT_MODEL, json_, sheet_;
+  int sheet_count_ = 8;
+  interpret::InterpretOptions options_;
+  bool no_fit_ = false;
   int count_ = 500;
   std::uint64_t seed_ = 900001;
 };

@@ -2,7 +2,14 @@
 
 #include <algorithm>
 
+#include <cairo.h>
+
+#include <filesystem>
+#include <unistd.h>
+
+#include "mannequin/core/error.h"
 #include "mannequin/eval/metrics.h"
+#include "mannequin/export/preview.h"
 #include "mannequin/interpret/interpreter.h"
 
 namespace mannequin::interpret {
@@ -46,7 +53,8 @@ nlohmann::json EvalResult::toJson() const {
           {"median_ms", median_ms}};
 }
 
-EvalResult evaluateModel(const std::string& model_path, const synth::SynthOptions& split, int count) {
+EvalResult evaluateModel(const std::string& model_path, const synth::SynthOptions& split, int count,
+                         const InterpretOptions& options) {
   Interpreter interpreter(model_path);
   synth::SampleGenerator generator(split);
   EvalResult e;
@@ -54,7 +62,7 @@ EvalResult evaluateModel(const std::string& model_path, const synth::SynthOption
   for (int i = 0; i < count; ++i) {
     const synth::SyntheticSample s = generator.generate(std::uint64_t(i));
     if (s.drawn.rendered.sketch.strokes.empty()) continue;
-    const InterpretResult r = interpreter.interpret(s.drawn.rendered.sketch);
+    const InterpretResult r = interpreter.interpret(s.drawn.rendered.sketch, options);
     times.push_back(r.total_ms);
     const eval::PoseErrors err = eval::poseErrors(r.pose, r.shape, s.camera_pose, s.body.shape, 800, unsigned(i));
     e.chamfer += err.chamfer;
@@ -82,6 +90,48 @@ EvalResult evaluateModel(const std::string& model_path, const synth::SynthOption
     e.median_ms = times[times.size() / 2];
   }
   return e;
+}
+
+void writeEvalSheet(const std::string& png_path, const std::string& model_path, const synth::SynthOptions& split,
+                    int count) {
+  namespace fs = std::filesystem;
+  Interpreter interpreter(model_path);
+  synth::SampleGenerator generator(split);
+  const int cell = 200, columns = 5;
+  cairo_surface_t* sheet = cairo_image_surface_create(CAIRO_FORMAT_RGB24, columns * cell, count * cell);
+  cairo_t* cr = cairo_create(sheet);
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_paint(cr);
+  const fs::path tmp = fs::temp_directory_path() / ("mannequin_sheet_" + std::to_string(::getpid()));
+  fs::create_directories(tmp);
+  auto paste = [&](const fs::path& png, double x, double y) {
+    cairo_surface_t* img = cairo_image_surface_create_from_png(png.c_str());
+    cairo_set_source_surface(cr, img, x, y);
+    cairo_paint(cr);
+    cairo_surface_destroy(img);
+  };
+  exporter::PreviewOptions views;
+  views.cell_width = views.cell_height = cell;
+  views.views = {{0, 0}, {90, 0}};
+  views.floor = false;
+  for (int i = 0; i < count; ++i) {
+    const synth::SyntheticSample s = generator.generate(std::uint64_t(i));
+    if (s.drawn.rendered.sketch.strokes.empty()) continue;
+    const InterpretResult r = interpreter.interpret(s.drawn.rendered.sketch);
+    synth::writeSynthContactSheet((tmp / "sketch.png").string(), {s}, 1, cell);
+    views.caption = i == 0 ? "predicted" : "";
+    exporter::writePosePreview((tmp / "pred.png").string(), r.pose, r.shape, views);
+    views.caption = i == 0 ? "truth" : "";
+    exporter::writePosePreview((tmp / "truth.png").string(), s.camera_pose, s.body.shape, views);
+    paste(tmp / "sketch.png", 0, i * cell);
+    paste(tmp / "pred.png", cell, i * cell);
+    paste(tmp / "truth.png", 3 * cell, i * cell);
+  }
+  cairo_destroy(cr);
+  const cairo_status_t status = cairo_surface_write_to_png(sheet, png_path.c_str());
+  cairo_surface_destroy(sheet);
+  fs::remove_all(tmp);
+  if (status != CAIRO_STATUS_SUCCESS) throw InputError("cannot write " + png_path);
 }
 
 }  // namespace mannequin::interpret

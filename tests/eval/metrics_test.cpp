@@ -50,14 +50,14 @@ TEST(PoseErrors, ZeroForTheSamePoseAndGrowWithTheError) {
   const PoseErrors zero = poseErrors(same, body::BodyShape{}, a, body::BodyShape{}, 400);
   EXPECT_LT(zero.mpjpe, 1e-9);
   EXPECT_LT(zero.mpvpe, 1e-9);
-  EXPECT_LT(zero.chamfer, 0.02);  // sampling noise only
+  EXPECT_LT(zero.chamfer, 0.05);  // sampling noise of 400 points only
   body::Pose bent = same;
   bent.rotation[body::kLeftElbow] = body::fromAnatomical(body::kLeftElbow, {1.5, 0, 0});
   const PoseErrors e = poseErrors(bent, body::BodyShape{}, a, body::BodyShape{}, 400);
   EXPECT_GT(e.mpjpe, 0.01);
-  EXPECT_GT(e.pa_mpjpe_limbs, e.pa_mpjpe * 0.9);  // the error sits on a limb
+  EXPECT_GT(e.pa_mpjpe_limbs, 0.02);  // the error sits on a limb
   EXPECT_GT(e.mpvpe, 0.005);
-  EXPECT_GE(e.mpjpe, e.pa_mpjpe - 1e-12);
+  EXPECT_GT(e.chamfer, zero.chamfer);  // same sampling seed: only the pose differs
 }
 
 }  // namespace

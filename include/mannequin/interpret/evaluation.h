@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "mannequin/interpret/interpreter.h"
 #include "mannequin/synth/sample.h"
 
 namespace mannequin::interpret {
@@ -29,6 +30,13 @@ struct EvalResult {
 
 // Interprets `count` sketches of the split; 2D errors are in pixels of a
 // 512-pixel canvas.
-EvalResult evaluateModel(const std::string& model_path, const synth::SynthOptions& split, int count);
+EvalResult evaluateModel(const std::string& model_path, const synth::SynthOptions& split, int count,
+                         const InterpretOptions& options = {});
+
+// A picture for people: per row, a test sketch, the predicted mannequin as
+// seen from the sketch's camera and from its side, and the truth the same
+// two ways.
+void writeEvalSheet(const std::string& png_path, const std::string& model_path,
+                    const synth::SynthOptions& split, int count);
 
 }  // namespace mannequin::interpret

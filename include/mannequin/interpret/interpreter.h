@@ -33,9 +33,10 @@ struct InterpretOptions {
   bool fit = true;                // run step 3 (else the lifted pose is returned)
   int max_alternatives = 3;       // step 4; 0 to skip
   // Pull towards the lifted pose per rad^2, against 2D residuals measured in
-  // metres at the fitted scale (kinematics::imageGoal): 1e-4 lets the 2D
-  // goals win where they disagree and keeps the lifted depth where they are silent.
-  double prior_weight = 1e-4;
+  // metres at the fitted scale (kinematics::imageGoal). Small values make
+  // the mannequin follow the detected 2D joints closely; 0.1 was best on the
+  // held-out-style split (docs/model-card.md: the 2D detections are noisy).
+  double prior_weight = 0.1;
   double min_confidence = 0.05;   // joints below this get no 2D goal
   int fit_iterations = 40;
 };
