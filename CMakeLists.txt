@@ -10,6 +10,8 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 option(MANNEQUIN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(MANNEQUIN_BUILD_TESTS "Build the tests" ON)
 option(MANNEQUIN_BUILD_BENCH "Build the benchmarks" ON)
+# The sanitizer build leaves out libtorch (not built with the sanitizers).
+option(MANNEQUIN_WITH_TORCH "Build the interpret module (libtorch)" ON)
 
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
@@ -28,7 +30,9 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 # libtorch (Debian's libtorch-dev) for the interpret module only; found here so
 # its imported targets are visible to every directory that links interpret.
-find_package(Torch REQUIRED)
+if(MANNEQUIN_WITH_TORCH)
+  find_package(Torch REQUIRED)
+endif()
 
 # The folder of authored data (poses) the library embeds at build time.
 set(MANNEQUIN_DATA_DIR ${CMAKE_SOURCE_DIR}/data)

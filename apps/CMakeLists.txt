@@ -1,5 +1,9 @@
 # The command-line tool: thin commands over the library modules.
 file(GLOB MANNEQUIN_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+if(NOT TARGET mannequin_interpret)
+  # train, infer and eval need the interpret module.
+  list(FILTER MANNEQUIN_CLI_SOURCES EXCLUDE REGEX "/(train|infer|eval)\\.cpp$")
+endif()
 if(MANNEQUIN_CLI_SOURCES)
   add_executable(mannequin ${MANNEQUIN_CLI_SOURCES})
   target_link_libraries(mannequin PRIVATE CLI11::CLI11)

@@ -10,6 +10,9 @@ target_include_directories(mannequin_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 
 # Modules in dependency order; a folder without a CMakeLists.txt is skipped.
 foreach(module body kinematics poses export sketch synth eval interpret server)
+  if(module STREQUAL "interpret" AND NOT MANNEQUIN_WITH_TORCH)
+    continue()
+  endif()
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()
