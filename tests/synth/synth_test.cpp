@@ -147,6 +147,15 @@ TEST(Masks, AgreeWithTheProjectedPrimitives) {
   EXPECT_GT(checked, 1000);
 }
 
+// 1,000 samples in optimised builds; fewer in the unoptimised sanitizer
+// build, which runs about 50x slower (the ordering is monotone per sample:
+// the same seed draws the same numbers and a higher severity hides a superset).
+#ifdef NDEBUG
+constexpr int kOrderingSamples = 1000;
+#else
+constexpr int kOrderingSamples = 100;
+#endif
+
 TEST(Augment, HeavyHidesMoreThanDefaultAndDefaultMoreThanLight) {
   auto hidden = [](const std::string& preset) {
     SynthOptions o;
@@ -154,7 +163,7 @@ TEST(Augment, HeavyHidesMoreThanDefaultAndDefaultMoreThanLight) {
     o.seed = 42;
     SampleGenerator g(o);
     long total = 0;
-    for (int i = 0; i < 1000; ++i) total += g.generate(i).drawn.hidden_strokes;
+    for (int i = 0; i < kOrderingSamples; ++i) total += g.generate(i).drawn.hidden_strokes;
     return total;
   };
   const long light = hidden("light"), normal = hidden("default"), heavy = hidden("heavy");
