@@ -14,16 +14,6 @@ namespace {
 
 constexpr double kDegrees = 180.0 / std::numbers::pi;
 
-void checkPose(const body::Pose& pose) {
-  for (int j = 0; j < body::kJointCount; ++j) {
-    const Eigen::Vector4d q = pose.rotation[j].coeffs();
-    if (!q.allFinite() || q.norm() < 1e-9)
-      throw InputError("pose rotation of " + std::string(body::jointName(j)) +
-                       " is not a usable quaternion (zero or not finite)");
-  }
-  if (!pose.translation.allFinite()) throw InputError("pose translation is not finite");
-}
-
 std::string format(const char* pattern, double a, double b, double c) {
   char buf[128];
   std::snprintf(buf, sizeof buf, pattern, a, b, c);
@@ -105,7 +95,7 @@ Eigen::Quaterniond fromEulerZXY(const EulerZXY& a) {
 std::string bvhText(const body::Pose& pose, const body::BodyShape& shape) {
   std::string why;
   if (!shape.isValid(&why)) throw InputError(why);
-  checkPose(pose);
+  checkPoseIsUsable(pose);
   const body::Skeleton skeleton = body::Skeleton::fromShape(shape);
 
   std::string out = "HIERARCHY\n";

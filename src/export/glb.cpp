@@ -29,16 +29,6 @@ bool inUnitInterval(double v) {
   return v >= 0.0 && v <= 1.0;
 }
 
-void checkPose(const body::Pose& pose) {
-  for (int j = 0; j < body::kJointCount; ++j) {
-    const Eigen::Vector4d q = pose.rotation[j].coeffs();
-    if (!q.allFinite() || q.norm() < 1e-9)
-      throw InputError("pose rotation of " + std::string(body::jointName(j)) +
-                       " is not a usable quaternion (zero or not finite)");
-  }
-  if (!pose.translation.allFinite()) throw InputError("pose translation is not finite");
-}
-
 // The glTF document and its binary chunk, built together.
 class GltfBuilder {
  public:
@@ -251,7 +241,7 @@ std::string glbBytes(const body::Pose& pose, const body::BodyShape& shape,
   std::string why;
   if (!shape.isValid(&why)) throw InputError(why);
   if (!options.isValid(&why)) throw InputError(why);
-  checkPose(pose);
+  checkPoseIsUsable(pose);
   const body::Skeleton skeleton = body::Skeleton::fromShape(shape);
 
   json document = {{"asset",

@@ -140,6 +140,16 @@ PoseDocument poseFromJson(const json& j) {
   return doc;
 }
 
+void checkPoseIsUsable(const body::Pose& pose) {
+  for (int j = 0; j < body::kJointCount; ++j) {
+    const Eigen::Vector4d q = pose.rotation[j].coeffs();
+    if (!q.allFinite() || q.norm() < 1e-9)
+      throw InputError("pose rotation of " + std::string(body::jointName(j)) +
+                       " is not a usable quaternion (zero or not finite)");
+  }
+  if (!pose.translation.allFinite()) throw InputError("pose translation is not finite");
+}
+
 json readJsonFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError("cannot read " + path + ": no such file or not readable");

@@ -82,6 +82,21 @@ class Augmenter {
   std::vector<Stroke>& strokes() { return out_.rendered.sketch.strokes; }
   std::vector<double>& occlusion() { return out_.rendered.occlusion; }
 
+  // Keeps the strokes for which keep(stroke, o_s) is true (it may edit the
+  // stroke), with their occlusion ratings still aligned; called in order.
+  template <typename Keep>
+  void keepStrokes(Keep&& keep) {
+    std::vector<Stroke> kept;
+    std::vector<double> kept_occlusion;
+    for (size_t i = 0; i < strokes().size(); ++i) {
+      if (!keep(strokes()[i], occlusion()[i])) continue;
+      kept.push_back(std::move(strokes()[i]));
+      kept_occlusion.push_back(occlusion()[i]);
+    }
+    strokes() = std::move(kept);
+    occlusion() = std::move(kept_occlusion);
+  }
+
   template <typename F>
   void forPart(BodyPart part, F&& f) {
     for (Stroke& s : strokes()) {
@@ -130,24 +145,14 @@ class Augmenter {
   void hide(double k) {
     bool part_hidden[body::kBodyPartCount];
     for (bool& h : part_hidden) h = r_.chance(k * o_.hide_part_probability);
-    std::vector<Stroke> kept;
-    std::vector<double> kept_occlusion;
-    for (size_t i = 0; i < strokes().size(); ++i) {
-      const Stroke& s = strokes()[i];
-      const double os = occlusion()[i];
+    keepStrokes([&](const Stroke& s, double os) {
       bool hidden = s.part && part_hidden[static_cast<int>(*s.part)];
       hidden |= r_.chance(k * o_.hide_stroke_probability);
       if (s.line_type == sketch::LineType::kJoint) hidden |= r_.chance(k * o_.hide_joint_probability);
       hidden |= r_.chance(std::min(1.0, k * o_.hide_occluded_probability * std::pow(os, o_.occluded_gamma)));
-      if (hidden) {
-        ++out_.hidden_strokes;
-        continue;
-      }
-      kept.push_back(s);
-      kept_occlusion.push_back(os);
-    }
-    strokes() = std::move(kept);
-    occlusion() = std::move(kept_occlusion);
+      out_.hidden_strokes += hidden;
+      return !hidden;
+    });
   }
 
   void jitter(Stroke& s, double sigma) {
@@ -241,22 +246,16 @@ class Augmenter {
   }
 
   void syndraw(double k) {
-    std::vector<Stroke> kept;
-    std::vector<double> kept_occlusion;
-    for (size_t i = 0; i < strokes().size(); ++i) {
+    keepStrokes([&](Stroke& s, double) {
       if (r_.chance(k * o_.syndraw_delete_probability)) {
         ++out_.hidden_strokes;
-        continue;
+        return false;
       }
-      Stroke s = strokes()[i];
       const Eigen::Vector2d offset = k * o_.syndraw_offset_sigma * figure_ * Eigen::Vector2d(r_.n(), r_.n());
       for (Eigen::Vector2d& p : s.points) p += offset;
       jitter(s, k * o_.syndraw_jitter_sigma * figure_);
-      kept.push_back(std::move(s));
-      kept_occlusion.push_back(occlusion()[i]);
-    }
-    strokes() = std::move(kept);
-    occlusion() = std::move(kept_occlusion);
+      return true;
+    });
   }
 
   void rotate(double k) {
@@ -274,15 +273,7 @@ class Augmenter {
   }
 
   void dropInvisible() {
-    std::vector<Stroke> kept;
-    std::vector<double> kept_occlusion;
-    for (size_t i = 0; i < strokes().size(); ++i) {
-      if (!strokes()[i].anyNodeVisible()) continue;
-      kept.push_back(std::move(strokes()[i]));
-      kept_occlusion.push_back(occlusion()[i]);
-    }
-    strokes() = std::move(kept);
-    occlusion() = std::move(kept_occlusion);
+    keepStrokes([](const Stroke& s, double) { return s.anyNodeVisible(); });
   }
 
   const AugmentOptions& o_;

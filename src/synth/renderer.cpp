@@ -37,9 +37,9 @@ Eigen::Vector4d boundingSphere(const PosedPrimitive& pp) {
 
 class Scene {
  public:
-  Scene(const PosedBody& body, const OrthoCamera& camera) : body_(body), camera_(camera) {
+  Scene(const PosedBody& body, const OrthoCamera& camera)
+      : body_(body), toward_viewer_(camera.towardViewer()) {
     for (const PosedPrimitive& pp : body.posed) bounds_.push_back(boundingSphere(pp));
-    toward_viewer_ = camera.towardViewer();
   }
 
   // Is the world point hidden from the viewer? `skip` (optional) lists
@@ -69,13 +69,11 @@ class Scene {
   }
 
   const Eigen::Vector3d& towardViewer() const { return toward_viewer_; }
-  const std::vector<Eigen::Vector4d>& bounds() const { return bounds_; }
 
  private:
   const PosedBody& body_;
-  const OrthoCamera& camera_;
-  std::vector<Eigen::Vector4d> bounds_;
   Eigen::Vector3d toward_viewer_;
+  std::vector<Eigen::Vector4d> bounds_;
 };
 
 struct Emitter {

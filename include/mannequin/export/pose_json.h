@@ -42,6 +42,10 @@ nlohmann::json poseToJson(const PoseDocument& document);
 // Throws InputError naming what is missing or wrong.
 PoseDocument poseFromJson(const nlohmann::json& json);
 
+// Throws InputError if a rotation is zero or not finite, or the translation
+// is not finite: what every exporter checks before writing.
+void checkPoseIsUsable(const body::Pose& pose);
+
 // File forms; throw InputError if the file cannot be read, parsed or written.
 nlohmann::json readJsonFile(const std::string& path);
 void writeTextFile(const std::string& path, const std::string& text);
