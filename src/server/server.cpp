@@ -1,0 +1,381 @@
+// The HTTP transport: cpp-httplib routes to the endpoint functions of
+// api.h, the static front end, and JSON errors for everything refused.
+#include "mannequin/server/server.h"
+
+#include <sys/socket.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include "api.h"
+#include "mannequin/core/error.h"
+#include "mannequin/interpret/interpreter.h"
+
+// After Eigen: httplib.h includes <resolv.h>, whose `_res` macro breaks
+// Eigen's headers parsed after it.
+#include <httplib.h>
+
+namespace mannequin::server {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// The API's routes and the methods each accepts: anything else under /api
+// answers 404 (unknown route) or 405 (known route, other method).
+const std::map<std::string, std::string>& apiRoutes() {
+  static const std::map<std::string, std::string> routes = {
+      {"/api/interpret", "POST"}, {"/api/export", "POST"}, {"/api/health", "GET, HEAD"}};
+  return routes;
+}
+
+std::string routeList() {
+  std::string list;
+  for (const auto& [path, methods] : apiRoutes()) list += (list.empty() ? "" : ", ") + methods + " " + path;
+  return list;
+}
+
+void send(httplib::Response& res, const Reply& reply) {
+  res.status = reply.status;
+  res.set_content(reply.body, reply.content_type);
+  if (!reply.filename.empty()) {
+    res.set_header("Content-Disposition", "attachment; filename=\"" + reply.filename + "\"");
+  }
+}
+
+void sendError(httplib::Response& res, int status, const std::string& message) {
+  send(res, errorReply(status, message));
+}
+
+// The answer for an exception escaping an endpoint: HttpError and InputError
+// are the client's doing (4xx); anything else is ours (500, logged).
+void sendException(const httplib::Request& req, httplib::Response& res, std::exception_ptr error) {
+  try {
+    std::rethrow_exception(error);
+  } catch (const HttpError& e) {
+    sendError(res, e.status(), e.what());
+  } catch (const InputError& e) {
+    sendError(res, 400, e.what());
+  } catch (const std::exception& e) {
+    std::cerr << "server: internal error on " << req.method << " " << req.path << ": " << e.what() << std::endl;
+    sendError(res, 500, std::string("internal error: ") + e.what() +
+                            "; the server carries on, and the same request will likely fail again (please report it)");
+  } catch (...) {
+    std::cerr << "server: unknown internal error on " << req.method << " " << req.path << std::endl;
+    sendError(res, 500, "internal error; the server carries on (please report it)");
+  }
+}
+
+// Runs an endpoint; nothing it throws reaches httplib.
+template <class Endpoint>
+void guarded(const httplib::Request& req, httplib::Response& res, Endpoint&& endpoint) {
+  try {
+    endpoint();
+  } catch (...) {
+    sendException(req, res, std::current_exception());
+  }
+}
+
+// The request body, read through httplib's content reader so that the
+// content type is checked before the body is kept, and the size limit holds
+// for chunked bodies too (httplib's own limit checks Content-Length only).
+std::string readJsonBody(const httplib::Request& req, httplib::Response& res, const httplib::ContentReader& reader,
+                         std::size_t max_bytes) {
+  std::string body;
+  bool too_large = false;
+  const auto receive = [&](const char* data, std::size_t length) {
+    if (body.size() + length > max_bytes) {
+      too_large = true;
+      return false;
+    }
+    body.append(data, length);
+    return true;
+  };
+  const std::string content_type = req.get_header_value("Content-Type");
+  const bool is_json = isJsonContentType(content_type);
+  bool read = false;
+  if (req.is_multipart_form_data()) {
+    read = reader([](const httplib::MultipartFormData&) { return true; },
+                  [&](const char* data, std::size_t length) { return receive(data, length); });
+  } else {
+    read = reader(receive);
+  }
+  const std::string limit = std::to_string(max_bytes) + " bytes";
+  if (too_large || res.status == 413) {
+    // The rest of the body is still on the wire, so this connection is done.
+    res.set_header("Connection", "close");
+    throw HttpError(413, "the request body is larger than the limit of " + limit +
+                             "; send a smaller sketch (fewer or simpler strokes)");
+  }
+  if (!read) throw HttpError(400, "could not read the request body (connection closed or timed out)");
+  if (!is_json) {
+    throw HttpError(415, "the body must be JSON sent with the header Content-Type: application/json, not \"" +
+                             (content_type.empty() ? std::string("(none)") : content_type) + "\"");
+  }
+  return body;
+}
+
+constexpr const char* kFrontEndMissingPage = R"(<!doctype html>
+<html lang="en"><head><meta charset="utf-8"><title>mannequin: front end not built</title></head>
+<body style="font-family: sans-serif; max-width: 40em; margin: 3em auto">
+<h1>The front end is not built</h1>
+<p>The server is running and its API answers (try <a href="api/health">/api/health</a>),
+but the web app it serves has not been built into this server's web folder.</p>
+<p>Build it with <code>make build</code> in the repository (it runs
+<code>scripts/build-web.sh</code>, which needs Node and npm; <code>make run</code>
+builds and starts everything), then reload this page. A server started by hand takes
+the folder with <code>mannequin serve --web DIR</code>.</p>
+</body></html>
+)";
+
+std::string reasonForBindFailure(int error) {
+  switch (error) {
+    case EADDRINUSE:
+      return "the port is already in use (is another server running?); choose another port";
+    case EACCES:
+      return "permission denied (ports below 1024 need privileges); choose a port above 1024";
+    case EADDRNOTAVAIL:
+      return "the address is not one of this machine's";
+    case 0:
+      return "the host name could not be resolved or bound";
+    default:
+      return std::strerror(error);
+  }
+}
+
+}  // namespace
+
+bool ServerLimits::isValid(std::string* why) const {
+  const auto fail = [&](const std::string& message) {
+    if (why) *why = message;
+    return false;
+  };
+  if (max_body_bytes < 1) return fail("limits.max_body_bytes must be at least 1");
+  if (max_strokes < 1) return fail("limits.max_strokes must be at least 1");
+  if (max_points < 1) return fail("limits.max_points must be at least 1");
+  return true;
+}
+
+int defaultWorkerThreads() { return std::max(4, static_cast<int>(std::thread::hardware_concurrency())); }
+
+bool ServerOptions::isValid(std::string* why) const {
+  const auto fail = [&](const std::string& message) {
+    if (why) *why = message;
+    return false;
+  };
+  if (host.empty()) return fail("host is empty; use 127.0.0.1 for this machine only, 0.0.0.0 for every interface");
+  if (port < 0 || port > 65535) return fail("port " + std::to_string(port) + " is not in 0..65535 (0: any free port)");
+  if (worker_threads < 1 || worker_threads > 1024) return fail("worker_threads must be in 1..1024");
+  if (max_concurrent_interpretations < 1) return fail("max_concurrent_interpretations must be at least 1");
+  if (keep_alive_timeout_s < 0) return fail("keep_alive_timeout_s must not be negative");
+  return limits.isValid(why);
+}
+
+struct Server::Impl {
+  Impl(const ServerOptions& o, std::shared_ptr<interpret::Interpreter> interpreter)
+      : options(o), interpreter(std::move(interpreter), o.max_concurrent_interpretations) {}
+
+  ServerOptions options;
+  SharedInterpreter interpreter;
+  httplib::Server http;
+  std::thread listener;
+  std::mutex lifecycle;  // start() and stop() take turns
+  bool started = false;
+  int port = -1;
+
+  void addRoutes();
+  void addStaticFiles();
+  void addErrorHandling();
+};
+
+void Server::Impl::addRoutes() {
+  http.Post("/api/interpret",
+            [this](const httplib::Request& req, httplib::Response& res, const httplib::ContentReader& reader) {
+              guarded(req, res, [&] {
+                const std::string body = readJsonBody(req, res, reader, options.limits.max_body_bytes);
+                const InterpretQuery query{req.get_param_value("fit"), req.get_param_value("alternatives")};
+                send(res, interpretReply(body, query, options.limits, interpreter));
+              });
+            });
+  http.Post("/api/export",
+            [this](const httplib::Request& req, httplib::Response& res, const httplib::ContentReader& reader) {
+              guarded(req, res, [&] {
+                const std::string body = readJsonBody(req, res, reader, options.limits.max_body_bytes);
+                send(res, exportReply(req.get_param_value("format"), body));
+              });
+            });
+  http.Get("/api/health", [this](const httplib::Request& req, httplib::Response& res) {
+    guarded(req, res, [&] { send(res, jsonReply(healthJson(options, interpreter.metadata()))); });
+  });
+
+  // Everything else under /api: the handlers above match first.
+  const auto unknown = [](const httplib::Request& req, httplib::Response& res) {
+    const auto route = apiRoutes().find(req.path);
+    if (route == apiRoutes().end()) {
+      sendError(res, 404, "no API route " + req.path + "; the routes are " + routeList());
+    } else if (req.method == "OPTIONS") {
+      res.status = 204;
+      res.set_header("Allow", route->second + ", OPTIONS");
+    } else {
+      sendError(res, 405, req.method + " is not allowed on " + req.path + "; use " + route->second);
+      res.set_header("Allow", route->second + ", OPTIONS");
+    }
+  };
+  const std::string any_api_path = "/api(/.*)?";
+  http.Get(any_api_path, unknown);
+  http.Post(any_api_path, unknown);
+  http.Put(any_api_path, unknown);
+  http.Patch(any_api_path, unknown);
+  http.Delete(any_api_path, unknown);
+  http.Options(any_api_path, unknown);
+}
+
+void Server::Impl::addStaticFiles() {
+  // httplib's mount serves GET and HEAD only, decodes %-escapes first and
+  // refuses any path that climbs above the mount (tests/server check it).
+  std::error_code error;
+  if (!options.web_dir.empty() && fs::is_directory(options.web_dir, error)) {
+    // Rebuilt front ends show up on reload: revalidate instead of caching.
+    http.set_mount_point("/", options.web_dir, {{"Cache-Control", "no-cache"}});
+  }
+  for (const auto& [extension, type] : std::map<std::string, std::string>{{"js", "text/javascript"},
+                                                                          {"mjs", "text/javascript"},
+                                                                          {"wasm", "application/wasm"},
+                                                                          {"map", "application/json"},
+                                                                          {"glb", "model/gltf-binary"},
+                                                                          {"webmanifest", "application/manifest+json"}}) {
+    http.set_file_extension_and_mimetype_mapping(extension, type);
+  }
+  // Reached only when the mount has no index.html to answer / with.
+  http.Get("/", [](const httplib::Request&, httplib::Response& res) {
+    res.set_content(kFrontEndMissingPage, "text/html; charset=utf-8");
+  });
+}
+
+void Server::Impl::addErrorHandling() {
+  http.set_exception_handler([](const httplib::Request& req, httplib::Response& res, std::exception_ptr error) {
+    sendException(req, res, error);
+  });
+  // Called for every status >= 400, also the ones an endpoint answered with
+  // a message already; fills in a JSON error where httplib refused a request
+  // itself (no route or file, body over the limit, malformed request).
+  http.set_error_handler([this](const httplib::Request& req, httplib::Response& res) {
+    if (!res.body.empty()) return;
+    std::string message;
+    switch (res.status) {
+      case 404:
+        message = "not found: " + req.path + " (the app is at /, the API under /api: " + routeList() + ")";
+        break;
+      case 413:
+        message = "the request body is larger than the limit of " + std::to_string(options.limits.max_body_bytes) +
+                  " bytes; send a smaller sketch";
+        break;
+      case 414:
+        message = "the request URI is too long";
+        break;
+      case 400:
+        message = "malformed HTTP request";
+        break;
+      default:
+        message = "request refused (HTTP " + std::to_string(res.status) + ")";
+    }
+    sendError(res, res.status, message);
+  });
+  http.set_logger([this](const httplib::Request& req, const httplib::Response& res) {
+    if (options.log_requests || res.status >= 500) {
+      std::cerr << req.method << " " << req.path << " " << res.status << " " << res.body.size() << " bytes"
+                << std::endl;
+    }
+  });
+  http.set_default_headers({{"X-Content-Type-Options", "nosniff"}});
+}
+
+Server::Server(const ServerOptions& options)
+    : Server(options, [&] {
+        std::string why;
+        if (!options.isValid(&why)) throw InputError("server options: " + why);
+        if (options.model_path.empty()) throw InputError("server options: model_path is empty; give the model file");
+        // One torch thread per interpretation: concurrency comes from the workers.
+        return std::make_shared<interpret::Interpreter>(options.model_path, 1);
+      }()) {}
+
+Server::Server(const ServerOptions& options, std::shared_ptr<interpret::Interpreter> interpreter) {
+  std::string why;
+  if (!options.isValid(&why)) throw InputError("server options: " + why);
+  if (!interpreter) throw InputError("server: no interpreter given");
+  impl_ = std::make_unique<Impl>(options, std::move(interpreter));
+  Impl& s = *impl_;
+  const int workers = options.worker_threads;
+  s.http.new_task_queue = [workers] { return new httplib::ThreadPool(static_cast<std::size_t>(workers)); };
+  s.http.set_keep_alive_timeout(options.keep_alive_timeout_s);
+  s.http.set_payload_max_length(options.limits.max_body_bytes);
+  // httplib's default socket options add SO_REUSEPORT, with which a second
+  // server binds a port already in use without an error; keep SO_REUSEADDR
+  // only (a restart right after a stop can still bind).
+  s.http.set_socket_options([](socket_t sock) {
+    int yes = 1;
+    ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
+  });
+  s.addRoutes();
+  s.addStaticFiles();
+  s.addErrorHandling();
+}
+
+Server::~Server() { stop(); }
+
+void Server::start() {
+  std::lock_guard<std::mutex> lock(impl_->lifecycle);
+  Impl& s = *impl_;
+  if (s.started) throw InputError("server: start() was already called (a Server starts once)");
+  const std::string address = s.options.host + ":" + std::to_string(s.options.port);
+  errno = 0;
+  int port = -1;
+  if (s.options.port == 0) {
+    port = s.http.bind_to_any_port(s.options.host);
+  } else if (s.http.bind_to_port(s.options.host, s.options.port)) {
+    port = s.options.port;
+  }
+  if (port <= 0) throw InputError("cannot listen on " + address + ": " + reasonForBindFailure(errno));
+  s.port = port;
+  s.started = true;
+  s.listener = std::thread([&s] { s.http.listen_after_bind(); });
+  // stop() only acts once httplib reports running, so wait for that here.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (!s.http.is_running()) {
+    if (std::chrono::steady_clock::now() > deadline) {
+      throw InputError("server on " + address + " did not start accepting connections within 10 s");
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+}
+
+void Server::stop() {
+  std::lock_guard<std::mutex> lock(impl_->lifecycle);
+  Impl& s = *impl_;
+  if (!s.listener.joinable()) return;
+  // Closes the listening socket; the listener then lets the workers finish
+  // what they hold (requests in progress, queued connections) and joins them.
+  s.http.stop();
+  s.listener.join();
+}
+
+bool Server::running() const { return impl_->http.is_running(); }
+
+int Server::port() const { return impl_->port; }
+
+std::string Server::url() const {
+  const std::string& host = impl_->options.host;
+  const bool ipv6 = host.find(':') != std::string::npos;
+  return "http://" + (ipv6 ? "[" + host + "]" : host) + ":" + std::to_string(impl_->port) + "/";
+}
+
+const ServerOptions& Server::options() const { return impl_->options; }
+
+}  // namespace mannequin::server
