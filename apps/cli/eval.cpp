@@ -34,6 +34,8 @@ class EvalCommand : public Command {
                 e.pa_mpjpe_limbs);
     std::printf("lifted (before fitting) PA-MPJPE 12 limbs: %.4f m\n", e.lifted_pa_mpjpe_limbs);
     std::printf("reference, perfect 2D with zero depth:     %.4f m\n", e.flat_pa_mpjpe_limbs);
+    std::printf("depth signs right on foreshortened limbs:  %.1f%% of %d\n", 100 * e.depth_sign_accuracy,
+                e.depth_sign_segments);
     std::printf("median interpretation time: %.1f ms\n", e.median_ms);
     if (!json_.empty()) exporter::writeTextFile(json_, e.toJson().dump(2) + "\n");
     if (!sheet_.empty()) {

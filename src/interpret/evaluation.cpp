@@ -50,6 +50,8 @@ nlohmann::json EvalResult::toJson() const {
           {"pa_mpjpe_limbs_m", pa_mpjpe_limbs},
           {"lifted_pa_mpjpe_limbs_m", lifted_pa_mpjpe_limbs},
           {"flat_pa_mpjpe_limbs_m", flat_pa_mpjpe_limbs},
+          {"depth_sign_accuracy", depth_sign_accuracy},
+          {"depth_sign_segments", depth_sign_segments},
           {"median_ms", median_ms}};
 }
 
@@ -59,6 +61,7 @@ EvalResult evaluateModel(const std::string& model_path, const synth::SynthOption
   synth::SampleGenerator generator(split);
   EvalResult e;
   std::vector<double> times;
+  int signs_right = 0;
   for (int i = 0; i < count; ++i) {
     const synth::SyntheticSample s = generator.generate(std::uint64_t(i));
     if (s.drawn.rendered.sketch.strokes.empty()) continue;
@@ -79,6 +82,17 @@ EvalResult evaluateModel(const std::string& model_path, const synth::SynthOption
     for (auto& p : flat) p.z() = 0;
     const Eigen::MatrixX3d fp = eval::selectJoints(flat, eval::limbJoints()), tp = eval::selectJoints(truth, eval::limbJoints());
     e.flat_pa_mpjpe_limbs += eval::meanDistance(eval::similarityAlignment(fp, tp).apply(fp), tp);
+    // Depth signs of the limb segments, each ending at one of these joints.
+    const body::JointPositions fitted =
+        body::forwardKinematics(body::Skeleton::fromShape(r.shape), r.pose).position;
+    for (int j : {body::kLeftElbow, body::kRightElbow, body::kLeftWrist, body::kRightWrist, body::kLeftKnee,
+                  body::kRightKnee, body::kLeftAnkle, body::kRightAnkle}) {
+      const Eigen::Vector3d t = truth[j] - truth[body::jointParent(j)];
+      if (std::abs(t.z()) < 0.3 * t.norm()) continue;
+      const double f = fitted[j].z() - fitted[body::jointParent(j)].z();
+      signs_right += (f > 0) == (t.z() > 0);
+      ++e.depth_sign_segments;
+    }
     ++e.count;
   }
   if (e.count > 0) {
@@ -86,6 +100,7 @@ EvalResult evaluateModel(const std::string& model_path, const synth::SynthOption
                       &e.joint2d_px, &e.flat_pa_mpjpe_limbs}) {
       *v /= e.count;
     }
+    e.depth_sign_accuracy = e.depth_sign_segments > 0 ? double(signs_right) / e.depth_sign_segments : 0.0;
     std::nth_element(times.begin(), times.begin() + times.size() / 2, times.end());
     e.median_ms = times[times.size() / 2];
   }

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <mutex>
 
 #include "mannequin/core/error.h"
 #include "mannequin/export/pose_json.h"
@@ -56,8 +57,10 @@ void fitCamera(const body::JointPositions& joints, const body::JointArray<Eigen:
 struct Interpreter::Impl {
   InterpreterNet net{nullptr};
   nlohmann::json metadata;
+  // The network runs concurrently (inference only reads its weights); the
+  // rasterizer's drawing surface is shared, so drawing takes turns.
+  std::mutex raster_mutex;
   std::unique_ptr<sketch::Rasterizer> rasterizer;
-  std::vector<float> raster;
 };
 
 Interpreter::Interpreter(const std::string& model_path, int threads) : impl_(std::make_unique<Impl>()) {
@@ -66,7 +69,6 @@ Interpreter::Interpreter(const std::string& model_path, int threads) : impl_(std
   sketch::RasterOptions ro;
   ro.size = impl_->net->config().raster_size;
   impl_->rasterizer = std::make_unique<sketch::Rasterizer>(ro);
-  impl_->raster.resize(size_t(ro.size) * ro.size);
 }
 
 Interpreter::~Interpreter() = default;
@@ -74,31 +76,14 @@ Interpreter::Interpreter(Interpreter&&) noexcept = default;
 Interpreter& Interpreter::operator=(Interpreter&&) noexcept = default;
 const nlohmann::json& Interpreter::metadata() const { return impl_->metadata; }
 
-InterpretResult Interpreter::interpret(const sketch::Sketch& input, const InterpretOptions& options) {
-  const auto t0 = Clock::now();
-  InterpretResult r;
-  sketch::validateSketch(input, "sketch");
-  if (input.strokes.empty()) throw InputError("the sketch has no strokes");
-  const int S = impl_->net->config().raster_size, H = impl_->net->config().heatmapSize();
-  const sketch::SimilarityTransform to_raster = impl_->rasterizer->rasterize(input, impl_->raster);
-  const auto t1 = Clock::now();
+namespace {
 
-  NetworkOutput out;
-  {
-    torch::NoGradGuard no_grad;
-    const torch::Tensor x = torch::from_blob(impl_->raster.data(), {1, 1, S, S}, torch::kFloat32);
-    out = impl_->net->forward(x);
-  }
-  const auto joints = out.joints.accessor<float, 3>();
-  const auto conf = out.confidence.accessor<float, 2>();
-  body::JointArray<Eigen::Vector2d> detected_raster;
-  for (int j = 0; j < body::kJointCount; ++j) {
-    detected_raster[j] = Eigen::Vector2d((joints[0][j][0] + 1) / 2 * S, (joints[0][j][1] + 1) / 2 * S);
-    r.detected[j] = to_raster.applyInverse(detected_raster[j]);
-    r.confidence[j] = std::clamp<double>(conf[0][j], 0.0, 1.0);
-  }
-  const torch::Tensor R = rotationFrom6d(out.rotations6d)[0].contiguous();
+// Reads the network's rotations into a pose within limits: each 3 x 3 is
+// projected to the nearest rotation first.
+body::Pose poseFromRotations(const torch::Tensor& rotations6d) {
+  const torch::Tensor R = rotationFrom6d(rotations6d)[0].contiguous();
   const auto rot = R.accessor<float, 3>();
+  body::Pose pose;
   for (int j = 0; j < body::kJointCount; ++j) {
     Eigen::Matrix3d m;
     for (int a = 0; a < 3; ++a) {
@@ -107,14 +92,18 @@ InterpretResult Interpreter::interpret(const sketch::Sketch& input, const Interp
     const Eigen::JacobiSVD<Eigen::Matrix3d> svd(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
     Eigen::Matrix3d u = svd.matrixU();
     if ((u * svd.matrixV().transpose()).determinant() < 0) u.col(2) *= -1;
-    r.lifted.rotation[j] = Eigen::Quaterniond(u * svd.matrixV().transpose()).normalized();
+    pose.rotation[j] = Eigen::Quaterniond(u * svd.matrixV().transpose()).normalized();
   }
-  r.lifted = body::clampToLimits(r.lifted);
-  const torch::Tensor shape = out.shape[0].contiguous();
-  r.shape = shapeFromVector(shape.data_ptr<float>());
-  // Stroke parts: vote the mask labels under each stroke's visible nodes.
-  const torch::Tensor labels = out.mask_logits[0].argmax(0).contiguous();
+  return body::clampToLimits(pose);
+}
+
+// Each stroke's body part: a vote of the mask labels under its visible nodes.
+std::vector<std::optional<body::BodyPart>> strokeParts(const sketch::Sketch& input, const torch::Tensor& mask_logits,
+                                                       const sketch::SimilarityTransform& to_raster, int S) {
+  const torch::Tensor labels = mask_logits[0].argmax(0).contiguous();
   const auto lab = labels.accessor<int64_t, 2>();
+  const int H = int(labels.size(0));
+  std::vector<std::optional<body::BodyPart>> parts;
   for (const sketch::Stroke& st : input.strokes) {
     std::map<int, int> votes;
     for (int k = 0; k < st.size(); ++k) {
@@ -130,13 +119,65 @@ InterpretResult Interpreter::interpret(const sketch::Sketch& input, const Interp
       }
     }
     if (votes.empty()) {
-      r.stroke_parts.push_back(std::nullopt);
+      parts.push_back(std::nullopt);
     } else {
       const auto best = std::max_element(votes.begin(), votes.end(),
                                          [](const auto& a, const auto& b) { return a.second < b.second; });
-      r.stroke_parts.push_back(static_cast<body::BodyPart>(best->first - 1));
+      parts.push_back(static_cast<body::BodyPart>(best->first - 1));
     }
   }
+  return parts;
+}
+
+// How far a segment leaves the image plane: dz / length, in [-1, 1]
+// (positive toward the viewer).
+double outOfPlane(const body::JointTransforms& fk, const LimbSegment& seg) {
+  const Eigen::Vector3d d = fk.position[seg.distal] - fk.position[seg.proximal];
+  return d.norm() > 1e-9 ? d.z() / d.norm() : 0.0;
+}
+
+}  // namespace
+
+InterpretResult Interpreter::interpret(const sketch::Sketch& input, const InterpretOptions& options) {
+  const auto t0 = Clock::now();
+  InterpretResult r;
+  sketch::validateSketch(input, "sketch");
+  if (input.strokes.empty()) throw InputError("the sketch has no strokes");
+  const int S = impl_->net->config().raster_size;
+  std::vector<float> raster(size_t(S) * S);
+  sketch::SimilarityTransform to_raster;
+  {
+    std::lock_guard<std::mutex> lock(impl_->raster_mutex);
+    to_raster = impl_->rasterizer->rasterize(input, raster);
+  }
+  const auto t1 = Clock::now();
+
+  NetworkOutput out;
+  {
+    torch::NoGradGuard no_grad;
+    const torch::Tensor x = torch::from_blob(raster.data(), {1, 1, S, S}, torch::kFloat32);
+    out = impl_->net->forward(x);
+  }
+  const auto joints = out.joints.accessor<float, 3>();
+  const auto conf = out.confidence.accessor<float, 2>();
+  body::JointArray<Eigen::Vector2d> detected_raster;
+  for (int j = 0; j < body::kJointCount; ++j) {
+    detected_raster[j] = Eigen::Vector2d((joints[0][j][0] + 1) / 2 * S, (joints[0][j][1] + 1) / 2 * S);
+    r.detected[j] = to_raster.applyInverse(detected_raster[j]);
+    r.confidence[j] = std::clamp<double>(conf[0][j], 0.0, 1.0);
+  }
+  // Probability that bone parent(j) -> j points toward the viewer; 0.5
+  // (no opinion) for models without the depth-sign head.
+  body::JointArray<double> toward_viewer;
+  toward_viewer.fill(0.5);
+  if (out.depth_sign_logits.defined()) {
+    const torch::Tensor p = torch::sigmoid(out.depth_sign_logits[0]).contiguous();
+    for (int j = 0; j < body::kJointCount; ++j) toward_viewer[j] = p[j].item<double>();
+  }
+  r.lifted = poseFromRotations(out.rotations6d);
+  const torch::Tensor shape = out.shape[0].contiguous();
+  r.shape = shapeFromVector(shape.data_ptr<float>());
+  r.stroke_parts = strokeParts(input, out.mask_logits, to_raster, S);
   const auto t2 = Clock::now();
 
   // Fitting in raster pixels, so weights and tolerances do not depend on the input's scale.
@@ -149,7 +190,6 @@ InterpretResult Interpreter::interpret(const sketch::Sketch& input, const Interp
   kinematics::ImageCamera camera;
   camera.scale = s_raster;
   camera.offset = t_raster;
-  r.pose = r.lifted;
   kinematics::IkOptions ik;
   ik.max_iterations = options.fit_iterations;
   ik.restarts = 0;
@@ -157,59 +197,90 @@ InterpretResult Interpreter::interpret(const sketch::Sketch& input, const Interp
   ik.translation_regularization = 1e-6;
   ik.image_tolerance = 0.2;
   kinematics::IkSolver solver(skeleton, ik);
-  auto fitProblem = [&]() {
+  // 2D goals on every confidently detected joint.
+  auto imageGoals = [&]() {
+    std::vector<kinematics::IkGoal> goals;
+    for (int j = 0; j < body::kJointCount; ++j) {
+      if (r.confidence[j] >= options.min_confidence) {
+        goals.push_back(kinematics::imageGoal(j, camera, detected_raster[j], r.confidence[j]));
+      }
+    }
+    return goals;
+  };
+  // Keeps the pelvis at the origin: moves the translation into the camera offset.
+  auto recentre = [&](body::Pose& pose) {
+    camera.offset += camera.scale * Eigen::Vector2d(pose.translation.x(), -pose.translation.y());
+    pose.translation.setZero();
+  };
+  r.pose = r.lifted;
+  if (options.fit) {
     kinematics::IkProblem problem;
     problem.reference = r.lifted;
-    for (int j = 0; j < body::kJointCount; ++j) {
-      if (r.confidence[j] < options.min_confidence) continue;
-      problem.goals.push_back(kinematics::imageGoal(j, camera, detected_raster[j], r.confidence[j]));
-    }
-    return problem;
-  };
-  if (options.fit) {
-    const kinematics::IkProblem problem = fitProblem();
+    problem.goals = imageGoals();
     if (!problem.goals.empty()) r.pose = solver.solve(r.lifted, problem).pose;
   }
-  // Keep the pelvis at the origin: move the translation into the camera offset.
-  const Eigen::Vector3d pelvis = r.pose.translation;
-  camera.offset += camera.scale * Eigen::Vector2d(pelvis.x(), -pelvis.y());
-  r.pose.translation.setZero();
-  // Alternatives: mirror a foreshortened segment's distal joint through the
-  // image plane at its proximal joint and solve again.
+  recentre(r.pose);
+  // The other depth reading of a segment: its distal joint mirrored through
+  // the image plane at its proximal joint, solved again against the 2D
+  // goals. Empty if the limits do not allow it; else the pose and its mean
+  // 2D miss in raster pixels.
+  struct Mirrored {
+    body::Pose pose;
+    double miss;
+  };
+  auto mirror = [&](const body::Pose& from, const LimbSegment& seg) -> std::optional<Mirrored> {
+    const body::JointTransforms fk = body::forwardKinematics(skeleton, from);
+    const Eigen::Vector3d p = fk.position[seg.proximal];
+    const Eigen::Vector3d d = fk.position[seg.distal] - p;
+    kinematics::IkProblem problem;
+    problem.reference = from;
+    problem.goals.push_back(kinematics::positionGoal(seg.distal, p + Eigen::Vector3d(d.x(), d.y(), -d.z()), 10.0 * s_raster));
+    for (const kinematics::IkGoal& g : imageGoals()) problem.goals.push_back(g);
+    const kinematics::IkResult solved = solver.solve(from, problem);
+    if (outOfPlane(body::forwardKinematics(skeleton, solved.pose), seg) * d.z() >= 0) return std::nullopt;
+    double miss = 0;
+    for (size_t g = 1; g < solved.goal_errors.size(); ++g) miss += solved.goal_errors[g];
+    miss /= std::max<size_t>(1, solved.goal_errors.size() - 1);
+    return Mirrored{solved.pose, miss};
+  };
+  // Depth signs: where the fit leaves a segment clearly out of the image
+  // plane on the side the network thinks unlikely, take the other reading.
+  // Upper limbs come before the lower ones (kSegments' order), as flipping
+  // an upper arm carries the forearm with it.
+  if (options.fit && out.depth_sign_logits.defined()) {
+    for (const LimbSegment& seg : kSegments) {
+      const double dz = outOfPlane(body::forwardKinematics(skeleton, r.pose), seg);
+      const double p_this_way = dz > 0 ? toward_viewer[seg.distal] : 1 - toward_viewer[seg.distal];
+      if (std::abs(dz) < options.min_out_of_plane || p_this_way > 1 - options.sign_confidence) continue;
+      if (std::optional<Mirrored> m = mirror(r.pose, seg)) {
+        r.pose = m->pose;
+        recentre(r.pose);
+      }
+    }
+  }
+  // Alternatives: the other reading of each clearly foreshortened segment,
+  // ranked by the network's probability of that reading and the 2D fit.
   if (options.max_alternatives > 0) {
     const body::JointTransforms fk = body::forwardKinematics(skeleton, r.pose);
     struct Candidate {
-      double depth;
+      double p_other;
       const LimbSegment* seg;
     };
     std::vector<Candidate> candidates;
     for (const LimbSegment& seg : kSegments) {
-      const Eigen::Vector3d d = fk.position[seg.distal] - fk.position[seg.proximal];
-      if (std::abs(d.z()) > 0.3 * d.norm()) candidates.push_back({std::abs(d.z()) / d.norm(), &seg});
+      const double dz = outOfPlane(fk, seg);
+      if (std::abs(dz) > 0.3) candidates.push_back({dz > 0 ? 1 - toward_viewer[seg.distal] : toward_viewer[seg.distal], &seg});
     }
-    std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) { return a.depth > b.depth; });
+    std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) { return a.p_other > b.p_other; });
     for (const Candidate& c : candidates) {
       if (int(r.alternatives.size()) >= options.max_alternatives) break;
-      const Eigen::Vector3d p = fk.position[c.seg->proximal];
-      const Eigen::Vector3d d = fk.position[c.seg->distal] - p;
-      kinematics::IkProblem problem;
-      problem.reference = r.pose;
-      problem.goals.push_back(kinematics::positionGoal(c.seg->distal, p + Eigen::Vector3d(d.x(), d.y(), -d.z()), 10.0 * s_raster));
-      for (int j = 0; j < body::kJointCount; ++j) {
-        if (r.confidence[j] >= options.min_confidence) problem.goals.push_back(kinematics::imageGoal(j, camera, detected_raster[j], r.confidence[j]));
-      }
-      kinematics::IkResult alt = solver.solve(r.pose, problem);
-      const body::JointTransforms afk = body::forwardKinematics(skeleton, alt.pose);
-      const Eigen::Vector3d ad = afk.position[c.seg->distal] - afk.position[c.seg->proximal];
-      if (ad.z() * d.z() >= 0) continue;  // the limits do not allow the other reading
-      double miss = 0;
-      for (size_t g = 1; g < alt.goal_errors.size(); ++g) miss += alt.goal_errors[g];
-      miss /= std::max<size_t>(1, alt.goal_errors.size() - 1);
+      std::optional<Mirrored> m = mirror(r.pose, *c.seg);
+      if (!m) continue;
       Alternative a;
-      a.pose = alt.pose;
+      a.pose = m->pose;
       a.pose.translation.setZero();
-      a.description = std::string(c.seg->name) + (d.z() > 0 ? " away from the viewer" : " toward the viewer");
-      a.score = std::exp(-miss / 3.0);
+      a.description = std::string(c.seg->name) + (outOfPlane(fk, *c.seg) > 0 ? " away from the viewer" : " toward the viewer");
+      a.score = c.p_other * std::exp(-m->miss / 3.0);
       r.alternatives.push_back(a);
     }
     std::sort(r.alternatives.begin(), r.alternatives.end(), [](const Alternative& a, const Alternative& b) { return a.score > b.score; });
@@ -217,6 +288,7 @@ InterpretResult Interpreter::interpret(const sketch::Sketch& input, const Interp
   // Camera into input pixels.
   r.scale = camera.scale / to_raster.scale;
   r.offset = to_raster.applyInverse(camera.offset);
+  r.toward_viewer = toward_viewer;
   const auto t3 = Clock::now();
   r.normalize_ms = ms(t0, t1);
   r.network_ms = ms(t1, t2);
@@ -232,10 +304,12 @@ nlohmann::json resultToJson(const InterpretResult& r) {
   doc.frame = "camera";
   const body::Skeleton skeleton = body::Skeleton::fromShape(r.shape);
   const body::JointTransforms fk = body::forwardKinematics(skeleton, r.pose);
-  nlohmann::json confidence = nlohmann::json::object(), detected = nlohmann::json::object();
+  nlohmann::json confidence = nlohmann::json::object(), detected = nlohmann::json::object(),
+                 toward_viewer = nlohmann::json::object();
   for (int j = 0; j < body::kJointCount; ++j) {
     doc.image[j] = r.project(fk.position[j]);
     confidence[std::string(body::jointName(j))] = r.confidence[j];
+    if (j > 0) toward_viewer[std::string(body::jointName(j))] = r.toward_viewer[j];
     detected[std::string(body::jointName(j))] = {r.detected[j].x(), r.detected[j].y()};
   }
   nlohmann::json parts = nlohmann::json::array();
@@ -253,6 +327,7 @@ nlohmann::json resultToJson(const InterpretResult& r) {
   doc.extra = {{"parts", parts},
                {"confidence", confidence},
                {"detected", detected},
+               {"toward_viewer", toward_viewer},
                {"camera", {{"scale", r.scale}, {"offset", {r.offset.x(), r.offset.y()}}}},
                {"alternatives", alternatives},
                {"timing_ms", {{"normalize", r.normalize_ms}, {"network", r.network_ms}, {"fit", r.fit_ms}, {"total", r.total_ms}}}};

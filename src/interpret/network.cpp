@@ -56,7 +56,7 @@ bool NetworkConfig::isValid(std::string* why) const {
 
 nlohmann::json NetworkConfig::toJson() const {
   return {{"raster_size", raster_size}, {"widths", widths}, {"lifter_hidden", lifter_hidden},
-          {"lifter_input", lifter_input}};
+          {"lifter_input", lifter_input}, {"depth_signs", depth_signs}};
 }
 
 NetworkConfig NetworkConfig::fromJson(const nlohmann::json& j) {
@@ -66,6 +66,7 @@ NetworkConfig NetworkConfig::fromJson(const nlohmann::json& j) {
     if (j.contains("widths")) c.widths = j.at("widths").get<std::array<int, 4>>();
     if (j.contains("lifter_hidden")) c.lifter_hidden = j.at("lifter_hidden").get<int>();
     if (j.contains("lifter_input")) c.lifter_input = j.at("lifter_input").get<std::string>();
+    if (j.contains("depth_signs")) c.depth_signs = j.at("depth_signs").get<bool>();
   } catch (const nlohmann::json::exception& e) {
     throw InputError(std::string("network config: ") + e.what());
   }
@@ -93,10 +94,20 @@ InterpreterNetImpl::InterpreterNetImpl(const NetworkConfig& c) : config_(c) {
   const int pooled = 8;  // proxies and features are pooled to 8 x 8
   int lifter_in = body::kJointCount * 3 + kMaskClasses * pooled * pooled;
   if (c.lifter_input == "features") lifter_in += 32 * pooled * pooled;
+  int lifter_out = body::kJointCount * 6 + kShapeSize;
+  if (c.depth_signs) {
+    lifter_in += body::kJointCount * w1;  // decoder features at each detected joint
+    lifter_out += body::kJointCount;      // a global depth-sign reading per bone
+    // Per bone: features at parent, child and midpoint, both ends' image
+    // positions, and which bone it is.
+    sign_head_ = register_module(
+        "sign_head", nn::Sequential(nn::Linear(3 * w1 + 4 + body::kJointCount, 128), nn::ReLU(true),
+                                    nn::Linear(128, 64), nn::ReLU(true), nn::Linear(64, 1)));
+  }
   lifter_ = register_module(
       "lifter", nn::Sequential(nn::Linear(lifter_in, c.lifter_hidden), nn::ReLU(true),
                                nn::Linear(c.lifter_hidden, c.lifter_hidden), nn::ReLU(true),
-                               nn::Linear(c.lifter_hidden, body::kJointCount * 6 + kShapeSize)));
+                               nn::Linear(c.lifter_hidden, lifter_out)));
 }
 
 NetworkOutput InterpreterNetImpl::forward(const torch::Tensor& raster) {
@@ -134,12 +145,39 @@ NetworkOutput InterpreterNetImpl::forward(const torch::Tensor& raster) {
                                             F::AdaptiveAvgPool2dFuncOptions({8, 8}))
                          .flatten(1));
   }
+  torch::Tensor at_joints, parents_xy;
+  if (config_.depth_signs) {
+    // Where the joints were detected, without gradients into the heatmaps
+    // from the 3D losses.
+    const torch::Tensor xy = out.joints.detach();
+    at_joints = sampleFeatures(y1, xy);  // [B, 24, C]
+    inputs.push_back(at_joints.flatten(1));
+    std::vector<int64_t> parent_index(body::kJointCount, 0);
+    for (int j = 1; j < body::kJointCount; ++j) parent_index[j] = body::jointParent(j);
+    const torch::Tensor parents = torch::tensor(parent_index, torch::kLong);
+    parents_xy = xy.index_select(1, parents);
+    const torch::Tensor at_middles = sampleFeatures(y1, (xy + parents_xy) / 2);
+    const torch::Tensor bone_id = torch::eye(body::kJointCount, raster.options()).unsqueeze(0).expand({B, -1, -1});
+    const torch::Tensor bone_in = torch::cat({at_joints.index_select(1, parents), at_joints, at_middles, parents_xy, xy, bone_id}, 2);
+    out.depth_sign_logits = sign_head_->forward(bone_in.flatten(0, 1)).view({B, body::kJointCount});
+  }
   const torch::Tensor lifted = lifter_->forward(torch::cat(inputs, 1));
   // Start every rotation near the identity: 6D of I is (1, 0, 0, 0, 1, 0).
   const torch::Tensor identity6d = torch::tensor({1.f, 0.f, 0.f, 0.f, 1.f, 0.f}, raster.options());
   out.rotations6d = lifted.slice(1, 0, body::kJointCount * 6).view({B, body::kJointCount, 6}) + identity6d;
-  out.shape = lifted.slice(1, body::kJointCount * 6);
+  out.shape = lifted.slice(1, body::kJointCount * 6, body::kJointCount * 6 + kShapeSize);
+  if (config_.depth_signs) out.depth_sign_logits = out.depth_sign_logits + lifted.slice(1, body::kJointCount * 6 + kShapeSize);
   return out;
+}
+
+torch::Tensor sampleFeatures(const torch::Tensor& features, const torch::Tensor& points) {
+  namespace F = torch::nn::functional;
+  // grid_sample wants [B, N, 1, 2] and answers [B, C, N, 1]; align_corners
+  // false matches the soft-argmax's pixel-centre grid.
+  const torch::Tensor sampled = F::grid_sample(
+      features, points.unsqueeze(2),
+      F::GridSampleFuncOptions().mode(torch::kBilinear).padding_mode(torch::kBorder).align_corners(false));
+  return sampled.squeeze(3).transpose(1, 2);
 }
 
 torch::Tensor rotationFrom6d(const torch::Tensor& r6) {

@@ -2,6 +2,7 @@
 
 #include <cairo.h>
 
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
@@ -144,8 +145,15 @@ class BatchProducer {
 };
 
 struct Losses {
-  torch::Tensor total, joints2d, masks, rotations, joints3d, shape;
+  torch::Tensor total, joints2d, masks, rotations, joints3d, shape, depth_signs;
 };
+
+// Bone parent(j) -> j for every joint (the pelvis points at itself).
+torch::Tensor parentIndex() {
+  std::vector<int64_t> parent(body::kJointCount, 0);
+  for (int j = 1; j < body::kJointCount; ++j) parent[j] = body::jointParent(j);
+  return torch::tensor(parent, torch::kLong);
+}
 
 Losses computeLosses(const NetworkOutput& out, const Batch& b, const LossWeights& w) {
   namespace F = torch::nn::functional;
@@ -156,8 +164,19 @@ Losses computeLosses(const NetworkOutput& out, const Batch& b, const LossWeights
   l.rotations = (R - b.rotations).pow(2).sum({2, 3}).mean();
   l.joints3d = (forwardKinematics(R, b.offsets) - b.joints3d).abs().sum(2).mean();
   l.shape = (out.shape - b.shape).pow(2).mean();
+  if (out.depth_sign_logits.defined()) {
+    const torch::Tensor bone = b.joints3d - b.joints3d.index_select(1, parentIndex());  // [B, 24, 3]
+    const torch::Tensor dz = bone.select(2, 2).slice(1, 1);
+    const torch::Tensor out_of_plane = (dz.abs() / bone.norm(2, 2).slice(1, 1).clamp_min(1e-6)).clamp(0, 1);
+    const torch::Tensor ce = F::binary_cross_entropy_with_logits(
+        out.depth_sign_logits.slice(1, 1), (dz > 0).to(torch::kFloat),
+        F::BinaryCrossEntropyWithLogitsFuncOptions().reduction(torch::kNone));
+    l.depth_signs = (out_of_plane * ce).sum() / out_of_plane.sum().clamp_min(1e-6);
+  } else {
+    l.depth_signs = torch::zeros({});
+  }
   l.total = w.joints2d * l.joints2d + w.masks * l.masks + w.rotations * l.rotations + w.joints3d * l.joints3d +
-            w.shape * l.shape;
+            w.shape * l.shape + w.depth_signs * l.depth_signs;
   return l;
 }
 
@@ -172,6 +191,26 @@ std::string clock(double seconds) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%d:%02d:%02d", s / 3600, (s / 60) % 60, s % 60);
   return buf;
+}
+
+// Copies parameters and buffers (batch-norm statistics) whose names and
+// shapes match; answers how many tensors were copied.
+int copyMatchingWeights(InterpreterNet from, InterpreterNet& to) {
+  torch::NoGradGuard no_grad;
+  int copied = 0;
+  auto copy = [&](const torch::OrderedDict<std::string, torch::Tensor>& source,
+                  torch::OrderedDict<std::string, torch::Tensor> target) {
+    for (auto& item : target) {
+      const torch::Tensor* s = source.find(item.key());
+      if (s && s->sizes() == item.value().sizes()) {
+        item.value().copy_(*s);
+        ++copied;
+      }
+    }
+  };
+  copy(from->named_parameters(), to->named_parameters());
+  copy(from->named_buffers(), to->named_buffers());
+  return copied;
 }
 
 template <typename T>
@@ -205,9 +244,10 @@ json TrainConfig::toJson() const {
           {"min_learning_rate", min_learning_rate}, {"warmup_steps", warmup_steps}, {"augment", augment},
           {"severity", severity}, {"hidden_lines_probability", hidden_lines_probability},
           {"two_piece_torso", two_piece_torso}, {"threads", threads}, {"checkpoint_every", checkpoint_every},
-          {"log_every", log_every}, {"run_dir", run_dir}, {"model_out", model_out}, {"network", network.toJson()},
+          {"log_every", log_every}, {"run_dir", run_dir}, {"model_out", model_out}, {"init_from", init_from},
+          {"network", network.toJson()},
           {"loss", {{"joints2d", loss.joints2d}, {"masks", loss.masks}, {"rotations", loss.rotations},
-                    {"joints3d", loss.joints3d}, {"shape", loss.shape}}}};
+                    {"joints3d", loss.joints3d}, {"shape", loss.shape}, {"depth_signs", loss.depth_signs}}}};
 }
 
 TrainConfig TrainConfig::fromJson(const json& j) {
@@ -231,6 +271,7 @@ TrainConfig TrainConfig::fromJson(const json& j) {
       else if (key == "log_every") c.log_every = value.get<int>();
       else if (key == "run_dir") c.run_dir = value.get<std::string>();
       else if (key == "model_out") c.model_out = value.get<std::string>();
+      else if (key == "init_from") c.init_from = value.get<std::string>();
       else if (key == "network") c.network = NetworkConfig::fromJson(value);
       else if (key == "loss") {
         for (const auto& [k, v] : value.items()) {
@@ -239,6 +280,7 @@ TrainConfig TrainConfig::fromJson(const json& j) {
           else if (k == "rotations") c.loss.rotations = v.get<double>();
           else if (k == "joints3d") c.loss.joints3d = v.get<double>();
           else if (k == "shape") c.loss.shape = v.get<double>();
+          else if (k == "depth_signs") c.loss.depth_signs = v.get<double>();
           else throw InputError("train config: unknown loss weight \"" + k + "\"");
         }
       } else {
@@ -317,7 +359,11 @@ TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log) {
     torch::load(optimizer, optimizer_file.string());
     log << "resuming " << config.name << " at step " << step << "\n";
   } else {
-    std::ofstream(log_csv) << "step,seconds,lr,total,joints2d,masks,rotations,joints3d,shape\n";
+    if (!config.init_from.empty()) {
+      const int copied = copyMatchingWeights(loadModel(config.init_from), net);
+      log << "started from " << config.init_from << ": " << copied << " tensors copied\n";
+    }
+    std::ofstream(log_csv) << "step,seconds,lr,total,joints2d,masks,rotations,joints3d,shape,depth_signs\n";
     std::ofstream(run_dir / "config.json") << config.toJson().dump(2) << "\n";
   }
   net->train();
@@ -345,14 +391,14 @@ TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log) {
       const double eta = (config.steps - step - 1) * config.batch / std::max(rate, 1e-9);
       char line[320];
       std::snprintf(line, sizeof line,
-                    "step %d/%d  loss %.4f [j2d %.4f mask %.3f rot %.3f j3d %.4f shape %.3f]  lr %.1e  %.1f samples/s  ETA %s",
+                    "step %d/%d  loss %.4f [j2d %.4f mask %.3f rot %.3f j3d %.4f shape %.3f sign %.3f]  lr %.1e  %.1f samples/s  ETA %s",
                     step + 1, config.steps, running, l.joints2d.item<double>(), l.masks.item<double>(),
-                    l.rotations.item<double>(), l.joints3d.item<double>(), l.shape.item<double>(), lr, rate,
-                    clock(eta).c_str());
+                    l.rotations.item<double>(), l.joints3d.item<double>(), l.shape.item<double>(),
+                    l.depth_signs.item<double>(), lr, rate, clock(eta).c_str());
       log << line << std::endl;
       csv << step + 1 << "," << elapsed_before + seconds << "," << lr << "," << total << "," << l.joints2d.item<double>()
           << "," << l.masks.item<double>() << "," << l.rotations.item<double>() << "," << l.joints3d.item<double>()
-          << "," << l.shape.item<double>() << std::endl;
+          << "," << l.shape.item<double>() << "," << l.depth_signs.item<double>() << std::endl;
     }
     if ((step + 1) % config.checkpoint_every == 0 || step + 1 == config.steps) {
       atomicSave(net, checkpoint);
@@ -377,12 +423,12 @@ void writeTrainingCurve(const std::string& log_csv, const std::string& png_path)
   std::ifstream in(log_csv);
   std::string line;
   std::getline(in, line);  // header
-  std::vector<std::array<double, 9>> rows;
+  std::vector<std::array<double, 10>> rows;
   while (std::getline(in, line)) {
-    std::array<double, 9> r{};
+    std::array<double, 10> r{};
     std::stringstream ss(line);
     std::string cell;
-    for (int k = 0; k < 9 && std::getline(ss, cell, ','); ++k) r[k] = std::atof(cell.c_str());
+    for (int k = 0; k < 10 && std::getline(ss, cell, ','); ++k) r[k] = std::atof(cell.c_str());
     rows.push_back(r);
   }
   if (rows.size() < 2) return;
@@ -394,7 +440,7 @@ void writeTrainingCurve(const std::string& log_csv, const std::string& png_path)
   const double max_step = rows.back()[0];
   double lo = 1e9, hi = -1e9;
   for (const auto& r : rows) {
-    for (int k = 3; k < 9; ++k) {
+    for (int k = 3; k < 10; ++k) {
       if (r[k] > 0) lo = std::min(lo, std::log10(r[k])), hi = std::max(hi, std::log10(r[k]));
     }
   }
@@ -420,9 +466,12 @@ void writeTrainingCurve(const std::string& log_csv, const std::string& png_path)
   std::snprintf(steps, sizeof steps, "step %d", int(max_step));
   cairo_move_to(cr, W - R - 60, H - 12);
   cairo_show_text(cr, steps);
-  const char* names[] = {"total", "joints2d", "masks", "rotations", "joints3d", "shape"};
-  const double colours[][3] = {{0, 0, 0}, {0.85, 0.2, 0.2}, {0.2, 0.5, 0.85}, {0.2, 0.65, 0.3}, {0.9, 0.55, 0.1}, {0.55, 0.35, 0.7}};
-  for (int k = 0; k < 6; ++k) {
+  const char* names[] = {"total", "joints2d", "masks", "rotations", "joints3d", "shape", "depth signs"};
+  const double colours[][3] = {{0, 0, 0},       {0.85, 0.2, 0.2},  {0.2, 0.5, 0.85}, {0.2, 0.65, 0.3},
+                               {0.9, 0.55, 0.1}, {0.55, 0.35, 0.7}, {0.4, 0.4, 0.4}};
+  for (int k = 0; k < 7; ++k) {
+    // A loss the model does not have (all zero) is not drawn.
+    if (std::none_of(rows.begin(), rows.end(), [k](const auto& r) { return r[3 + k] > 0; })) continue;
     cairo_set_source_rgb(cr, colours[k][0], colours[k][1], colours[k][2]);
     cairo_set_line_width(cr, k == 0 ? 2 : 1.2);
     // Smoothed over a window so the trend is readable.

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -32,6 +33,7 @@ TrainConfig tinyConfig(const fs::path& dir) {
   c.network.raster_size = 64;
   c.network.widths = {8, 16, 24, 32};
   c.network.lifter_hidden = 64;
+  c.network.depth_signs = true;
   return c;
 }
 
@@ -80,6 +82,51 @@ TEST_F(TinyModel, SameSeedSameWeights) {
   for (size_t i = 0; i < pa.size(); ++i) EXPECT_TRUE(torch::allclose(pa[i], pb[i], 1e-5, 1e-6)) << i;
 }
 
+TEST_F(TinyModel, WarmStartCopiesTheWeightsThatMatch) {
+  // A model without the depth-sign head as the start: the encoder's weights
+  // carry over, the lifter (whose input grew) starts fresh.
+  TrainConfig before = tinyConfig(dir_ / "before");
+  before.network.depth_signs = false;
+  std::ostringstream log;
+  train(before, false, log);
+  TrainConfig after = tinyConfig(dir_ / "after");
+  after.steps = 1;
+  after.learning_rate = after.min_learning_rate = 1e-12;  // one step that changes nothing measurable
+  after.init_from = before.model_out;
+  train(after, false, log);
+  EXPECT_NE(log.str().find("tensors copied"), std::string::npos) << log.str();
+  InterpreterNet a = loadModel(before.model_out), b = loadModel(after.model_out);
+  const auto pa = a->named_parameters(), pb = b->named_parameters();
+  EXPECT_TRUE(torch::allclose(pa["stem.0.weight"], pb["stem.0.weight"], 1e-5, 1e-7));
+  EXPECT_TRUE(torch::allclose(pa["heatmap_head.weight"], pb["heatmap_head.weight"], 1e-5, 1e-7));
+  EXPECT_NE(pa["lifter.0.weight"].sizes(), pb["lifter.0.weight"].sizes());
+  EXPECT_TRUE(b->config().depth_signs);
+  TrainConfig missing = after;
+  missing.init_from = (dir_ / "no-such-model.pt").string();
+  EXPECT_THROW(train(missing, false, log), InputError);
+}
+
+TEST_F(TinyModel, InterpretsFromSeveralThreadsAsFromOne) {
+  Interpreter interpreter((dir_ / "tiny.pt").string());
+  synth::SampleGenerator g{synth::SynthOptions{}};
+  std::vector<sketch::Sketch> sketches;
+  for (int i = 0; i < 6; ++i) sketches.push_back(g.generate(10 + i).drawn.rendered.sketch);
+  std::vector<InterpretResult> alone;
+  for (const auto& s : sketches) alone.push_back(interpreter.interpret(s));
+  std::vector<InterpretResult> together(sketches.size());
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 3; ++t) {
+    threads.emplace_back([&, t] {
+      for (size_t i = t; i < sketches.size(); i += 3) together[i] = interpreter.interpret(sketches[i]);
+    });
+  }
+  for (auto& th : threads) th.join();
+  for (size_t i = 0; i < sketches.size(); ++i) {
+    EXPECT_LT(body::maxRotationDifference(alone[i].pose, together[i].pose), 1e-6) << i;
+    EXPECT_LT((alone[i].detected[body::kLeftWrist] - together[i].detected[body::kLeftWrist]).norm(), 1e-6) << i;
+  }
+}
+
 TEST_F(TinyModel, InterpretsASketchIntoAPoseWithinLimits) {
   Interpreter interpreter((dir_ / "tiny.pt").string());
   synth::SynthOptions o;
@@ -98,6 +145,11 @@ TEST_F(TinyModel, InterpretsASketchIntoAPoseWithinLimits) {
     EXPECT_EQ(joint["image"].size(), 2u) << name;
   }
   EXPECT_TRUE(j.contains("timing_ms"));
+  ASSERT_EQ(j["toward_viewer"].size(), 23u);
+  for (int k = 1; k < body::kJointCount; ++k) {
+    EXPECT_GE(r.toward_viewer[k], 0.0);
+    EXPECT_LE(r.toward_viewer[k], 1.0);
+  }
   // The same drawing scaled and moved reads the same (normalisation).
   sketch::Sketch moved = s.drawn.rendered.sketch;
   for (auto& st : moved.strokes) {

@@ -29,6 +29,33 @@ TEST(Network, OutputShapesAndRanges) {
   EXPECT_LE(out.joints.abs().max().item<float>(), 1.0f);
   EXPECT_GE(out.confidence.min().item<float>(), 0.0f);
   EXPECT_LE(out.confidence.max().item<float>(), 1.0f + 1e-5f);
+  EXPECT_FALSE(out.depth_sign_logits.defined());
+}
+
+TEST(Network, DepthSignHeadGivesOneLogitPerBone) {
+  torch::manual_seed(0);
+  NetworkConfig c = tiny();
+  c.depth_signs = true;
+  InterpreterNet net(c);
+  net->eval();
+  torch::NoGradGuard guard;
+  const NetworkOutput out = net->forward(torch::rand({3, 1, 64, 64}));
+  ASSERT_TRUE(out.depth_sign_logits.defined());
+  EXPECT_EQ(out.depth_sign_logits.sizes(), (std::vector<int64_t>{3, 24}));
+  EXPECT_TRUE(torch::isfinite(out.depth_sign_logits).all().item<bool>());
+  EXPECT_TRUE(NetworkConfig::fromJson(c.toJson()).depth_signs);
+  EXPECT_FALSE(NetworkConfig::fromJson(nlohmann::json::object()).depth_signs);  // older models
+}
+
+TEST(Network, SampledFeaturesAreTheMapsValuesAtThePoints) {
+  // Channel 0 holds each pixel's x in [-1, 1] (pixel centres), channel 1 its y.
+  const int H = 16;
+  const torch::Tensor grid = (torch::arange(H).to(torch::kFloat) + 0.5) / H * 2 - 1;
+  const torch::Tensor maps = torch::stack({grid.view({1, H}).expand({H, H}), grid.view({H, 1}).expand({H, H})}).unsqueeze(0);
+  const torch::Tensor points = torch::tensor({{-0.5f, 0.25f}, {0.3f, -0.7f}, {0.0f, 0.0f}}).unsqueeze(0);
+  const torch::Tensor sampled = sampleFeatures(maps, points);  // [1, 3, 2]
+  ASSERT_EQ(sampled.sizes(), (std::vector<int64_t>{1, 3, 2}));
+  EXPECT_TRUE(torch::allclose(sampled[0], points[0], 1e-4, 1e-5)) << sampled;
 }
 
 TEST(Network, SixDRepresentationRoundTripsRotations) {

@@ -24,6 +24,11 @@ struct EvalResult {
   double chamfer = 0, mpjpe = 0, joint2d_px = 0, mpvpe = 0, pa_mpjpe = 0, pa_mpjpe_limbs = 0;  // metres / pixels
   double lifted_pa_mpjpe_limbs = 0;  // the network's reading before fitting
   double flat_pa_mpjpe_limbs = 0;    // reference: perfect 2D joints, zero depth
+  // Of the upper arms, forearms, thighs and shins that truly leave the image
+  // plane by more than 30% of their length, the share whose fitted pose
+  // points the same way (toward or away from the viewer); 0.5 is chance.
+  double depth_sign_accuracy = 0;
+  int depth_sign_segments = 0;
   double median_ms = 0;              // interpretation time per sketch
   nlohmann::json toJson() const;
 };

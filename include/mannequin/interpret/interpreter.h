@@ -7,15 +7,19 @@
 //      predicted 2D joints, then IK with 2D goals on every joint (weighted by
 //      confidence), joint limits and a pull towards the lifted pose, so the
 //      mannequin lines up with the drawing and keeps the lifted depth
-//   4. depth alternatives: for each clearly foreshortened limb segment, the
-//      other reading (distal joint mirrored through the image plane),
-//      solved again within limits and ranked by how well it still fits
-//   5. each input stroke's body part, by voting the part masks along it
+//   4. depth signs: a limb segment the fit leaves out of the image plane on
+//      the side the network's depth-sign head finds unlikely is mirrored to
+//      the other side (distal joint through the image plane, solved again
+//      within limits)
+//   5. depth alternatives: the other reading of each clearly foreshortened
+//      segment, ranked by the network's probability of it and the 2D fit
+//   6. each input stroke's body part, by voting the part masks along it
 //
 // The pose is in the sketch's camera frame (x right, y up, z toward the
 // viewer), pelvis at the origin; image coordinates are the input's own.
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -23,7 +27,6 @@
 #include <nlohmann/json.hpp>
 
 #include "mannequin/body/body.h"
-#include "mannequin/interpret/network.h"
 #include "mannequin/kinematics/ik_goal.h"
 #include "mannequin/sketch/raster.h"
 
@@ -39,6 +42,11 @@ struct InterpretOptions {
   double prior_weight = 0.1;
   double min_confidence = 0.05;   // joints below this get no 2D goal
   int fit_iterations = 40;
+  // Step 4: a segment is mirrored when it leaves the image plane by more
+  // than min_out_of_plane (|dz| / length) and the network gives its current
+  // side a probability below 1 - sign_confidence.
+  double min_out_of_plane = 0.2;
+  double sign_confidence = 0.6;
 };
 
 struct Alternative {
@@ -57,6 +65,9 @@ struct InterpretResult {
   Eigen::Vector2d offset = Eigen::Vector2d::Zero();
   body::JointArray<Eigen::Vector2d> detected;  // network's 2D joints, input pixels
   body::JointArray<double> confidence{};       // [0, 1]
+  // Per joint j: the network's probability that bone parent(j) -> j points
+  // toward the viewer (0.5 without a depth-sign head; index 0 unused).
+  body::JointArray<double> toward_viewer{};
   std::vector<std::optional<body::BodyPart>> stroke_parts;  // per input stroke
   std::vector<Alternative> alternatives;                    // best first
   double normalize_ms = 0, network_ms = 0, fit_ms = 0, total_ms = 0;
@@ -74,7 +85,8 @@ class Interpreter {
   Interpreter(Interpreter&&) noexcept;
   Interpreter& operator=(Interpreter&&) noexcept;
 
-  // Throws InputError for an empty or invalid sketch. Not thread-safe.
+  // Throws InputError for an empty or invalid sketch. Safe to call from
+  // several threads at once (the weights are loaded once and shared).
   InterpretResult interpret(const sketch::Sketch& sketch, const InterpretOptions& options = {});
   const nlohmann::json& metadata() const;
 

@@ -12,6 +12,10 @@
 //           of each rotation matrix) of the global orientation in the camera
 //           frame and the 23 parent-relative joint rotations
 //        -> shape [B, 7]: body::BodyShape fields, normalised (shapeToVector)
+//     -> depth signs (if config.depth_signs) [B, 24]: logit that bone
+//        parent(j) -> j points toward the viewer, from decoder features
+//        sampled at both ends and the middle of the drawn bone (end caps,
+//        overlaps) plus the lifter's global reading; index 0 unused
 #pragma once
 
 #include <array>
@@ -34,6 +38,10 @@ struct NetworkConfig {
   // "features": the lifter also reads the encoder's pooled features (end to
   // end); "proxies": only joints, confidence and part masks (STRAPS-like).
   std::string lifter_input = "features";
+  // Local features at the detected joints for the lifter, and the depth-sign
+  // head (architecture 2b: the signs decide most of the 3D error). Off in
+  // models trained before it existed.
+  bool depth_signs = false;
 
   int heatmapSize() const { return raster_size / 4; }
   bool isValid(std::string* why = nullptr) const;
@@ -48,6 +56,7 @@ struct NetworkOutput {
   torch::Tensor mask_logits;     // [B, 17, H, H]
   torch::Tensor rotations6d;     // [B, 24, 6]
   torch::Tensor shape;           // [B, 7]
+  torch::Tensor depth_sign_logits;  // [B, 24], or undefined without config.depth_signs
 };
 
 class InterpreterNetImpl : public torch::nn::Module {
@@ -57,14 +66,18 @@ class InterpreterNetImpl : public torch::nn::Module {
   const NetworkConfig& config() const { return config_; }
 
  private:
-  struct Blocks;
   NetworkConfig config_;
   torch::nn::Sequential stem_{nullptr}, down1_{nullptr}, down2_{nullptr}, down3_{nullptr};
   torch::nn::Sequential up2_{nullptr}, up1_{nullptr};
   torch::nn::Conv2d heatmap_head_{nullptr}, mask_head_{nullptr}, feature_squeeze_{nullptr};
   torch::nn::Sequential lifter_{nullptr};
+  torch::nn::Sequential sign_head_{nullptr};  // per bone, shared weights
 };
 TORCH_MODULE(InterpreterNet);
+
+// Decoder features sampled at points: features [B, C, H, W], points
+// [B, N, 2] in [-1, 1] (x right, y down) -> [B, N, C] (bilinear).
+torch::Tensor sampleFeatures(const torch::Tensor& features, const torch::Tensor& points);
 
 // 6D -> rotation matrices: [..., 6] -> [..., 3, 3] (Gram-Schmidt; columns).
 torch::Tensor rotationFrom6d(const torch::Tensor& r6);

@@ -5,7 +5,10 @@
 // resumes exactly); the main thread runs Adam with warm-up and cosine decay.
 // Losses: soft-argmax joints (L1, raster units), part masks (cross
 // entropy), rotations (squared error of the rotation matrices), 3D joints
-// through batched forward kinematics (L1, metres), shape (squared error).
+// through batched forward kinematics (L1, metres), shape (squared error),
+// depth signs (cross entropy per bone, weighted by how much the bone leaves
+// the image plane, |dz| / length, so near-flat bones whose sign does not
+// matter do not count).
 // Checkpoints and a CSV log go to run_dir; the final weights to model_out.
 #pragma once
 
@@ -20,7 +23,7 @@
 namespace mannequin::interpret {
 
 struct LossWeights {
-  double joints2d = 10.0, masks = 1.0, rotations = 1.0, joints3d = 5.0, shape = 0.02;
+  double joints2d = 10.0, masks = 1.0, rotations = 1.0, joints3d = 5.0, shape = 0.02, depth_signs = 1.0;
 };
 
 struct TrainConfig {
@@ -38,6 +41,9 @@ struct TrainConfig {
   int checkpoint_every = 250, log_every = 25;
   std::string run_dir = "runs/interpreter";
   std::string model_out = "models/interpreter.pt";
+  // A model to start from (not when resuming): every weight whose name and
+  // shape match is copied, the rest start fresh. Empty: all fresh.
+  std::string init_from;
   NetworkConfig network;
   LossWeights loss;
 
