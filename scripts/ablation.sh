@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The ablation of issue 5: the same (short) training budget with each
-# augmentation preset, and with a one- and a two-piece torso, each measured
+# augmentation preset, with a one- and a two-piece torso, and with the
+# STRAPS-like lifter (proxies only) against the end-to-end one, each measured
 # on the held-out-style split. Writes runs/ablation/<variant>/ (config,
 # log, model, eval.json) and the table docs/ablation.md.
 #
@@ -15,19 +16,20 @@ bin="$build_dir/bin/mannequin"
 root="runs/ablation"
 mkdir -p "$root"
 
-# variant augment two_piece_torso
+# variant augment two_piece_torso lifter_input
 variants=(
-  "none none true"
-  "syndraw syndraw true"
-  "light light true"
-  "default default true"
-  "heavy heavy true"
-  "heavy-one-piece-torso heavy false"
+  "none none true features"
+  "syndraw syndraw true features"
+  "light light true features"
+  "default default true features"
+  "heavy heavy true features"
+  "heavy-one-piece-torso heavy false features"
+  "heavy-proxies-lifter heavy true proxies"
 )
 
 started=$(date +%s)
 for i in "${!variants[@]}"; do
-  read -r name augment two_piece <<<"${variants[$i]}"
+  read -r name augment two_piece lifter <<<"${variants[$i]}"
   dir="$root/$name"
   if [[ -f "$dir/eval.json" ]]; then
     echo "[$((i + 1))/${#variants[@]}] $name: done before"
@@ -42,7 +44,7 @@ for i in "${!variants[@]}"; do
   "threads": 2, "checkpoint_every": 100, "log_every": 50,
   "run_dir": "$dir/run", "model_out": "$dir/model.pt",
   "network": {"raster_size": 128, "widths": [16, 32, 64, 96], "lifter_hidden": 256,
-              "lifter_input": "features", "depth_signs": true}
+              "lifter_input": "$lifter", "depth_signs": true}
 }
 JSON
   echo "[$((i + 1))/${#variants[@]}] $name: training $steps steps (elapsed $(( $(date +%s) - started )) s)"
@@ -58,9 +60,10 @@ node - "$root" "$steps" "$count" >docs/ablation.md <<'JS'
 const fs = require('fs');
 const [root, steps, count] = process.argv.slice(2);
 const rows = [
-  ['none', 'none', 'two-piece'], ['syndraw', 'SynDraw-style (part-unaware)', 'two-piece'],
-  ['light', 'light', 'two-piece'], ['default', 'default', 'two-piece'], ['heavy', 'heavy', 'two-piece'],
-  ['heavy-one-piece-torso', 'heavy', 'one-piece'],
+  ['none', 'none', 'two-piece', 'end to end'], ['syndraw', 'SynDraw-style (part-unaware)', 'two-piece', 'end to end'],
+  ['light', 'light', 'two-piece', 'end to end'], ['default', 'default', 'two-piece', 'end to end'],
+  ['heavy', 'heavy', 'two-piece', 'end to end'], ['heavy-one-piece-torso', 'heavy', 'one-piece', 'end to end'],
+  ['heavy-proxies-lifter', 'heavy', 'two-piece', 'proxies only (STRAPS-like)'],
 ];
 const mm = (m) => (1000 * m).toFixed(0);
 let out = `# Ablation: augmentation and torso\n\n`;
@@ -71,13 +74,13 @@ out += `Each is measured by \`mannequin eval --count ${count}\` on the held-out-
 out += `other artist-style parameters than any training preset, 40% non-frontal views). `;
 out += `Errors after rigid alignment as in the paper's Table 2, in millimetres; Joint2D in pixels of a 512-pixel canvas. `;
 out += `The shipped model is much larger and trained far longer (docs/model-card.md), so compare rows, not these numbers with it.\n\n`;
-out += `| augmentation | torso | Chamfer | MPJPE | Joint2D (px) | MPVPE | PA-MPJPE 12 limbs | depth signs right |\n`;
-out += `|---|---|---|---|---|---|---|---|\n`;
-for (const [dir, label, torso] of rows) {
+out += `| augmentation | torso | lifter | Chamfer | MPJPE | Joint2D (px) | MPVPE | PA-MPJPE 12 limbs | depth signs right |\n`;
+out += `|---|---|---|---|---|---|---|---|---|\n`;
+for (const [dir, label, torso, lifter] of rows) {
   const file = `${root}/${dir}/eval.json`;
   if (!fs.existsSync(file)) continue;
   const e = JSON.parse(fs.readFileSync(file, 'utf8'));
-  out += `| ${label} | ${torso} | ${mm(e.chamfer_m)} | ${mm(e.mpjpe_m)} | ${e.joint2d_px.toFixed(1)} | ${mm(e.mpvpe_m)} | `;
+  out += `| ${label} | ${torso} | ${lifter} | ${mm(e.chamfer_m)} | ${mm(e.mpjpe_m)} | ${e.joint2d_px.toFixed(1)} | ${mm(e.mpvpe_m)} | `;
   out += `${mm(e.pa_mpjpe_limbs_m)} | ${(100 * e.depth_sign_accuracy).toFixed(0)}% |\n`;
 }
 const flat = JSON.parse(fs.readFileSync(`${root}/heavy/eval.json`, 'utf8')).flat_pa_mpjpe_limbs_m;
