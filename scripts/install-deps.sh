@@ -9,6 +9,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libcairo2-dev
   libtorch-dev
+  libcpp-httplib-dev
   emscripten
   nodejs
 )

@@ -1,25 +1,19 @@
 #!/usr/bin/env bash
-# `make run`: the main job on the embedded defaults. Until the web app
-# lands this poses the mannequin from a preset, exports it in every format
-# and shows how to use the command-line tool.
-set -euo pipefail
+# `make run`: starts the web app, `mannequin serve` with the shipped model and
+# the built front end, and prints the address to open. Ctrl+C stops it.
+# HOST and PORT override the address (default 127.0.0.1:8080):
+#   PORT=9000 make run          HOST=0.0.0.0 make run   (reachable from other machines)
+set -uo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${1:-build}"
-bin="$build_dir/bin/mannequin"
-out="out"
-mkdir -p "$out"
-for ext in glb bvh json png; do
-  "$bin" pose --preset walk --export "$out/walk.$ext"
-done
-"$bin" presets --sheet "$out/presets.png" > /dev/null
-cat <<TXT
+case "$build_dir" in /*) ;; *) build_dir="$root/$build_dir" ;; esac
+host="${HOST:-127.0.0.1}"
+port="${PORT:-8080}"
 
-The mannequin is posed mid-stride in $out/walk.glb (open it in Blender or any
-glTF viewer), $out/walk.bvh, $out/walk.json and $out/walk.png; all presets are
-drawn in $out/presets.png.
-
-Try:
-  $bin presets                                   # list the key poses
-  $bin pose --preset sit_chair --export sit.glb  # pose and export (.glb .bvh .json .png)
-  $bin pose --preset walk --mirror --shape shape.json --export walk.glb
-  $bin --help                                    # every command
-TXT
+"$build_dir/bin/mannequin" serve --host "$host" --port "$port" \
+  --model "$root/models/interpreter.pt" --web "$build_dir/web"
+status=$?
+if [ "$status" -ne 0 ] && [[ "$port" =~ ^[0-9]+$ ]]; then
+  echo "make run: the server stopped with status $status; if the port is taken, try PORT=$((port + 1)) make run" >&2
+fi
+exit "$status"

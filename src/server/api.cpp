@@ -191,25 +191,14 @@ Reply exportReply(std::string_view format, std::string_view body) {
 json healthJson(const ServerOptions& options, const json& model_metadata) {
   const std::string name = model_metadata.value("name", std::string("unnamed"));
   json model_info = {{"name", name}, {"file", std::filesystem::path(options.model_path).filename().string()}};
-  for (const char* key : {"version", "steps", "seconds", "format"}) {
-    if (model_metadata.contains(key)) model_info[key] = model_metadata[key];
-  }
-  // The model's own version when its metadata has one, else its training
-  // length, which is what tells two models of one name apart.
-  std::string version;
-  if (model_metadata.contains("version")) {
-    version = model_metadata["version"].is_string() ? model_metadata["version"].get<std::string>()
-                                                    : model_metadata["version"].dump();
-  } else if (model_metadata.contains("steps")) {
-    version = name + "@" + model_metadata["steps"].dump() + "-steps";
-  } else {
-    version = name;
+  for (const auto& [key, shown_as] : {std::pair{"version", "version"}, std::pair{"steps", "training_steps"},
+                                       std::pair{"seconds", "training_seconds"}, std::pair{"format", "format"}}) {
+    if (model_metadata.contains(key)) model_info[shown_as] = model_metadata[key];
   }
   return {{"status", "ok"},
           {"model", name},
-          {"version", version},
           {"model_info", model_info},
-          {"server_version", MANNEQUIN_VERSION},
+          {"version", MANNEQUIN_VERSION},
           {"worker_threads", options.worker_threads},
           {"max_concurrent_interpretations", options.max_concurrent_interpretations},
           {"limits",

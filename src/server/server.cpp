@@ -89,11 +89,17 @@ void guarded(const httplib::Request& req, httplib::Response& res, Endpoint&& end
 std::string readJsonBody(const httplib::Request& req, httplib::Response& res, const httplib::ContentReader& reader,
                          std::size_t max_bytes) {
   std::string body;
+  // Past the limit the rest is read and dropped, up to a bound, so that a
+  // client still sending gets to read the 413 instead of a reset connection.
+  const std::size_t max_dropped_bytes = 4 * max_bytes;
+  std::size_t dropped_bytes = 0;
   bool too_large = false;
   const auto receive = [&](const char* data, std::size_t length) {
-    if (body.size() + length > max_bytes) {
+    if (too_large || body.size() + length > max_bytes) {
       too_large = true;
-      return false;
+      body.clear();
+      dropped_bytes += length;
+      return dropped_bytes <= max_dropped_bytes;
     }
     body.append(data, length);
     return true;
@@ -109,8 +115,8 @@ std::string readJsonBody(const httplib::Request& req, httplib::Response& res, co
   }
   const std::string limit = std::to_string(max_bytes) + " bytes";
   if (too_large || res.status == 413) {
-    // The rest of the body is still on the wire, so this connection is done.
-    res.set_header("Connection", "close");
+    // Gave up dropping: the rest of the body is still on the wire.
+    if (!read) res.set_header("Connection", "close");
     throw HttpError(413, "the request body is larger than the limit of " + limit +
                              "; send a smaller sketch (fewer or simpler strokes)");
   }

@@ -374,6 +374,21 @@ TEST_F(ServerTest, BadInputAnswers4xxWithAMessageAndTheServerCarriesOn) {
   EXPECT_EQ(r->status, 200);
 }
 
+TEST_F(ServerTest, OptionsAndAllowSayWhichMethodsARouteTakes) {
+  const auto client = clientFor(*server_);
+  const auto options = client->Options("/api/interpret");
+  ASSERT_TRUE(options);
+  EXPECT_EQ(options->status, 204);
+  EXPECT_EQ(options->get_header_value("Allow"), "POST, OPTIONS");
+  const auto get = client->Get("/api/export");
+  ASSERT_TRUE(get);
+  EXPECT_EQ(get->status, 405);
+  EXPECT_EQ(get->get_header_value("Allow"), "POST, OPTIONS");
+  const auto head = client->Head("/api/health");
+  ASSERT_TRUE(head);
+  EXPECT_EQ(head->status, 200);
+}
+
 TEST_F(ServerTest, LimitsHoldForEveryWayOfSendingABody) {
   ServerOptions o = options();
   o.limits.max_body_bytes = 4000;
