@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cctype>
 #include <fstream>
+#include <span>
 #include <string>
 
 #include "mannequin/core/error.h"
 #include "mannequin/sketch/sketch_json.h"
 #include "mannequin/sketch/svg.h"
+#include "mannequin/sketch/trace.h"
 
 namespace mannequin::sketch {
 
@@ -25,6 +27,9 @@ std::string lowerExtension(const std::filesystem::path& path) {
 }  // namespace
 
 Sketch readSketchText(std::string_view text, std::string_view source) {
+  const std::span<const std::byte> bytes(reinterpret_cast<const std::byte*>(text.data()),
+                                         text.size());
+  if (looksLikePng(bytes)) return tracePng(bytes, TraceOptions{}, source);
   std::size_t i = text.starts_with("\xEF\xBB\xBF") ? 3 : 0;
   while (i < text.size() && std::isspace(static_cast<unsigned char>(text[i]))) ++i;
   if (i < text.size() && text[i] == '<') {
@@ -36,13 +41,21 @@ Sketch readSketchText(std::string_view text, std::string_view source) {
   }
   if (i < text.size() && text[i] == '{') return readSketchJson(text, source);
   throw InputError(std::string(source) +
-                   ": not a sketch: expected SVG (starting with '<') or sketch JSON (starting "
-                   "with '{')");
+                   ": not a sketch: expected SVG (starting with '<'), sketch JSON (starting "
+                   "with '{') or a PNG image");
 }
 
 Sketch readSketchFile(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string() + ": cannot open the file");
+  // A PNG (by name or by content) is a scan or photo to trace; it may be
+  // larger than a text format.
+  char head[8] = {};
+  in.read(head, sizeof head);
+  const std::span<const std::byte> head_bytes(reinterpret_cast<const std::byte*>(head),
+                                              std::size_t(in.gcount()));
+  if (lowerExtension(path) == ".png" || looksLikePng(head_bytes)) return tracePngFile(path);
+  in.clear();
   in.seekg(0, std::ios::end);
   const std::streamoff size = in.tellg();
   if (size < 0) throw InputError(path.string() + ": cannot read the file");
