@@ -19,6 +19,7 @@ configure: deps
 build: configure
 	@cmake --build $(BUILD_DIR) -j $(JOBS)
 	@if [ -f scripts/build-wasm.sh ]; then bash scripts/build-wasm.sh $(BUILD_DIR)/wasm; fi
+	@if [ -f scripts/build-web.sh ]; then bash scripts/build-web.sh $(BUILD_DIR)/web $(BUILD_DIR)/wasm; fi
 
 run: build
 	@bash scripts/run.sh $(BUILD_DIR)

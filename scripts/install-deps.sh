@@ -12,6 +12,7 @@ packages=(
   libcpp-httplib-dev
   emscripten
   nodejs
+  chromium
 )
 
 missing=()
@@ -20,6 +21,11 @@ for p in "${packages[@]}"; do
     missing+=("$p")
   fi
 done
+
+# Debian's nodejs comes without npm; Node.js builds that bundle npm provide it.
+if ! command -v npm > /dev/null; then
+  missing+=(npm)
+fi
 
 if [ ${#missing[@]} -gt 0 ]; then
   echo "install-deps: installing ${missing[*]}"
@@ -35,5 +41,15 @@ if [ -f tools/node/package.json ]; then
   if [ ! -d tools/node/node_modules ] || [ tools/node/package-lock.json -nt tools/node/node_modules ]; then
     echo "install-deps: npm ci in tools/node"
     (cd tools/node && npm ci --no-audit --no-fund --loglevel=error)
+  fi
+fi
+
+# The web front end's packages (three, Vite, TypeScript, playwright-core;
+# playwright-core drives Debian's chromium and never downloads a browser).
+if [ -f web/package.json ]; then
+  if [ ! -d web/node_modules ] || [ web/package-lock.json -nt web/node_modules ]; then
+    echo "install-deps: npm ci in web"
+    (cd web && npm ci --no-audit --no-fund --loglevel=error)
+    touch web/node_modules
   fi
 fi

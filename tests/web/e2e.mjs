@@ -1,0 +1,525 @@
+// End-to-end test of the web app in headless Chromium (Debian's
+// /usr/bin/chromium, driven by playwright-core; no browser is downloaded).
+//
+//   node tests/web/e2e.mjs --bin build/bin/mannequin --web build/web \
+//        --model models/interpreter.pt --artifacts build/test-artifacts/web \
+//        [--readme-screenshot docs/images/app.png] [--url http://127.0.0.1:8080/]
+//
+// Starts `mannequin serve` on a free port (unless --url names a running
+// server; then the server-down checks are skipped), and does what a person
+// would: draws a cylinder-person figure with a raised arm stroke by stroke
+// with pointer events (mouse, pen with pressure, touch), waits for the
+// mannequin to take the pose, drags the hand's IK handle, undoes and redoes,
+// turns a body part with a click, mirrors, exports GLB (validated with the
+// Khronos glTF validator), BVH, pose JSON, PNG and SVG, saves and reopens the
+// session, reloads the page, stops the server and checks the banner, and
+// looks at the page on a tablet held upright. Screenshots go to --artifacts.
+// Prints one line per check and "N passed, M failed"; exits 1 on a failure.
+import { spawn } from 'node:child_process';
+import { existsSync, mkdirSync, readFileSync, writeFileSync, copyFileSync } from 'node:fs';
+import { createRequire } from 'node:module';
+import net from 'node:net';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+
+import { figureStrokes } from './figure.mjs';
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const root = path.resolve(here, '../..');
+
+// ---- arguments -----------------------------------------------------------
+const args = {};
+for (let i = 2; i < process.argv.length; i++) {
+  const a = process.argv[i];
+  if (!a.startsWith('--')) throw new Error(`unexpected argument ${a}`);
+  args[a.slice(2)] = process.argv[++i];
+}
+const bin = args.bin && path.resolve(args.bin);
+const webDir = args.web && path.resolve(args.web);
+const model = path.resolve(args.model ?? path.join(root, 'models/interpreter.pt'));
+const artifacts = path.resolve(args.artifacts ?? path.join(root, 'build/test-artifacts/web'));
+const chromiumPath = args.chromium ?? '/usr/bin/chromium';
+mkdirSync(artifacts, { recursive: true });
+if (!args.url && (!bin || !webDir)) {
+  console.error('usage: node e2e.mjs --bin BIN --web DIR [--model FILE] [--artifacts DIR] [--url URL]');
+  process.exit(2);
+}
+
+const requireWeb = createRequire(path.join(root, 'web/package.json'));
+const requireTools = createRequire(path.join(root, 'tools/node/package.json'));
+const { chromium } = requireWeb('playwright-core');
+const validator = requireTools('gltf-validator');
+
+// ---- reporting -----------------------------------------------------------
+let passed = 0;
+let failed = 0;
+function check(ok, what, detail = '') {
+  if (ok) passed++;
+  else failed++;
+  console.log(`${ok ? 'ok' : 'not ok'} - ${what}${detail ? ` (${detail})` : ''}`);
+  return ok;
+}
+const dist = (a, b) => Math.hypot(...a.map((v, i) => v - b[i]));
+const fmt = (v) => `[${v.map((x) => x.toFixed(3)).join(', ')}]`;
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+
+// ---- the server ----------------------------------------------------------
+function freePort() {
+  return new Promise((resolve, reject) => {
+    const s = net.createServer();
+    s.once('error', reject);
+    s.listen(0, '127.0.0.1', () => {
+      const { port } = s.address();
+      s.close(() => resolve(port));
+    });
+  });
+}
+
+let server = null;
+const serverLog = [];
+async function startServer(port) {
+  const child = spawn(bin, ['serve', '--host', '127.0.0.1', '--port', String(port), '--model', model, '--web', webDir, '--threads', '1'], {
+    stdio: ['ignore', 'pipe', 'pipe'],
+  });
+  server = child;
+  const url = await new Promise((resolve, reject) => {
+    const timer = setTimeout(() => reject(new Error('the server printed no "Listening on" line within 120 s')), 120_000);
+    let buffer = '';
+    const onData = (chunk) => {
+      const text = chunk.toString();
+      serverLog.push(text);
+      buffer += text;
+      const m = buffer.match(/Listening on (http:\/\/\S+)/);
+      if (m) {
+        clearTimeout(timer);
+        resolve(m[1].endsWith('/') ? m[1] : `${m[1]}/`);
+      }
+    };
+    child.stdout.on('data', onData);
+    child.stderr.on('data', onData);
+    child.once('exit', (code) => {
+      clearTimeout(timer);
+      reject(new Error(`the server exited with code ${code} before listening:\n${serverLog.join('')}`));
+    });
+  });
+  child.removeAllListeners('exit');
+  child.on('exit', () => {
+    if (server === child) server = null;
+  });
+  return url;
+}
+
+async function stopServer() {
+  const child = server;
+  if (!child) return;
+  server = null;
+  const exited = new Promise((r) => child.once('exit', r));
+  child.kill('SIGTERM');
+  await Promise.race([exited, sleep(10_000)]);
+  if (child.exitCode === null && child.signalCode === null) child.kill('SIGKILL');
+}
+
+// ---- the page ------------------------------------------------------------
+const LAUNCH_ARGS = [
+  '--headless',
+  '--no-sandbox',
+  '--disable-gpu',
+  '--disable-background-networking',
+  '--disable-component-update',
+  '--disable-sync',
+  '--no-first-run',
+  '--disable-quic',
+];
+
+const hook = (page, expr, ...a) => page.evaluate(expr, ...a);
+
+/** Draws strokes with the mouse: down, one move per point, up. */
+async function drawWithMouse(page, points) {
+  await page.mouse.move(points[0][0], points[0][1]);
+  await page.mouse.down();
+  for (const [x, y] of points.slice(1)) await page.mouse.move(x, y);
+  await page.mouse.up();
+}
+
+/** Draws a stroke with a pen (pointerType "pen", varying pressure) by dispatching pointer events. */
+async function drawWithPen(page, points) {
+  await page.evaluate((pts) => {
+    const canvas = document.querySelector('[data-testid="sketch-canvas"]');
+    const base = { pointerId: 7, pointerType: 'pen', isPrimary: true, bubbles: true, cancelable: true, composed: true };
+    const at = (i) => ({ ...base, clientX: pts[i][0], clientY: pts[i][1], pressure: 0.3 + 0.5 * Math.sin((Math.PI * i) / (pts.length - 1 || 1)) });
+    canvas.dispatchEvent(new PointerEvent('pointerdown', { ...at(0), button: 0, buttons: 1 }));
+    for (let i = 1; i < pts.length; i++) canvas.dispatchEvent(new PointerEvent('pointermove', { ...at(i), button: -1, buttons: 1 }));
+    canvas.dispatchEvent(new PointerEvent('pointerup', { ...at(pts.length - 1), button: 0, buttons: 0, pressure: 0 }));
+  }, points);
+}
+
+/** Draws a stroke with a finger through the DevTools protocol (real touch input). */
+async function drawWithTouch(cdp, points) {
+  const tp = ([x, y]) => [{ x, y, id: 1, radiusX: 2, radiusY: 2, force: 0.5 }];
+  await cdp.send('Input.dispatchTouchEvent', { type: 'touchStart', touchPoints: tp(points[0]) });
+  for (const p of points.slice(1)) await cdp.send('Input.dispatchTouchEvent', { type: 'touchMove', touchPoints: tp(p) });
+  await cdp.send('Input.dispatchTouchEvent', { type: 'touchEnd', touchPoints: [] });
+}
+
+async function waitFor(page, fn, arg, timeout, what) {
+  try {
+    await page.waitForFunction(fn, arg, { timeout, polling: 100 });
+    check(true, what);
+    return true;
+  } catch {
+    check(false, what, `not within ${timeout / 1000} s`);
+    return false;
+  }
+}
+
+async function download(page, clickTestId, saveAs) {
+  const [dl] = await Promise.all([page.waitForEvent('download', { timeout: 20_000 }), page.click(`[data-testid="${clickTestId}"]`)]);
+  const file = path.join(artifacts, saveAs);
+  await dl.saveAs(file);
+  return { file, suggested: dl.suggestedFilename() };
+}
+
+async function openExportMenu(page) {
+  if (!(await page.isVisible('[data-testid="export-menu"]'))) await page.click('[data-testid="btn-export"]');
+}
+
+function glbJson(bytes) {
+  const length = bytes.readUInt32LE(12);
+  return JSON.parse(bytes.subarray(20, 20 + length).toString('utf8'));
+}
+
+/** Pixel colour of the sketch canvas at a client point. */
+async function sketchPixel(page, x, y) {
+  return page.evaluate(([cx, cy]) => {
+    const canvas = document.querySelector('[data-testid="sketch-canvas"]');
+    const r = canvas.getBoundingClientRect();
+    const sx = Math.round(((cx - r.left) * canvas.width) / r.width);
+    const sy = Math.round(((cy - r.top) * canvas.height) / r.height);
+    return Array.from(canvas.getContext('2d').getImageData(sx, sy, 1, 1).data);
+  }, [x, y]);
+}
+
+function hexRgb(hex) {
+  return [1, 3, 5].map((i) => parseInt(hex.slice(i, i + 2), 16));
+}
+
+// ---- the test ------------------------------------------------------------
+async function main() {
+  const port = args.url ? null : await freePort();
+  const url = args.url ?? (await startServer(port));
+  check(true, `server listening at ${url}`);
+
+  const browser = await chromium.launch({ executablePath: chromiumPath, args: LAUNCH_ARGS });
+  const pageErrors = [];
+  try {
+    const context = await browser.newContext({ viewport: { width: 1280, height: 800 }, acceptDownloads: true });
+    const page = await context.newPage();
+    page.on('pageerror', (e) => pageErrors.push(e.message));
+    page.on('console', (m) => {
+      if (m.type() === 'error' && !/Failed to load resource/.test(m.text())) pageErrors.push(`console: ${m.text()}`);
+    });
+    await page.goto(url);
+    if (!(await waitFor(page, () => window.__mannequin?.ready && window.__mannequin?.meshReady, null, 30_000, 'page ready with the mannequin mesh'))) return;
+
+    for (const id of ['sketch-canvas', 'viewport', 'btn-undo', 'btn-redo', 'btn-clear', 'btn-eraser', 'btn-mirror', 'btn-reset', 'btn-export']) {
+      check(await page.isVisible(`[data-testid="${id}"]`), `${id} is visible at 1280x800`);
+    }
+    check((await page.$eval('[data-testid="sketch-canvas"]', (c) => getComputedStyle(c).touchAction)) === 'none', 'the sketch canvas has touch-action: none');
+
+    const tLeft = await hook(page, () => window.__mannequin.tPoseJointWorld('left_wrist'));
+    const tRight = await hook(page, () => window.__mannequin.tPoseJointWorld('right_wrist'));
+    const startLeft = await hook(page, () => window.__mannequin.jointWorld('left_wrist'));
+    check(dist(tLeft, startLeft) < 1e-3, 'a fresh page shows the T-pose', `left wrist ${fmt(startLeft)}`);
+    const low0 = await hook(page, () => window.__mannequin.lowestPoint());
+    check(Math.abs(low0) < 2e-3, 'the T-pose stands on the floor', `lowest point ${low0.toFixed(4)} m`);
+
+    // -- draw the figure, stroke by stroke --
+    // Each stroke is placed on the paper as it is on screen at that moment.
+    const strokesOnPaper = async () => {
+      const r = await page.$eval('[data-testid="paper"]', (el) => el.getBoundingClientRect().toJSON());
+      const margin = 0.08;
+      return figureStrokes({
+        x: r.left + r.width * margin,
+        y: r.top + r.height * margin,
+        width: r.width * (1 - 2 * margin),
+        height: r.height * (1 - 2 * margin),
+      });
+    };
+    const strokes = await strokesOnPaper();
+    for (let i = 0; i < strokes.length; i++) {
+      const stroke = (await strokesOnPaper())[i];
+      if (i < 3) await drawWithPen(page, stroke); // the head with a pen
+      else await drawWithMouse(page, stroke);
+      await sleep(i % 6 === 5 ? 400 : 40); // now and then a pause long enough to be read
+    }
+    const count = await hook(page, () => window.__mannequin.strokeCount());
+    check(count === strokes.length, 'every stroke drawn is in the sketch', `${count} of ${strokes.length}`);
+
+    // -- the mannequin takes the pose --
+    await waitFor(
+      page,
+      (n) => window.__mannequin.reading()?.parts.length === n && !document.querySelector('[data-testid="status"]').classList.contains('busy'),
+      strokes.length,
+      30_000,
+      'the whole sketch is read',
+    );
+    const interpretations = await hook(page, () => window.__mannequin.interpretCount);
+    check(interpretations >= 1, 'the sketch was interpreted', `${interpretations} answers applied`);
+    const reading = await hook(page, () => window.__mannequin.reading());
+    const parts = reading?.parts ?? [];
+    const known = parts.filter((p) => p !== 'unknown').length;
+    check(known >= 0.7 * strokes.length, 'most strokes are read as a body part', `${known} of ${parts.length}`);
+    check(parts[0] === 'head', 'the first stroke (the head ellipse) is read as the head', parts[0]);
+    const armParts = parts.slice(6, 20);
+    check(armParts.includes('left_upper_arm') || armParts.includes('left_forearm'), "the raised arm's strokes are read as the left arm", armParts.join(' '));
+    check(Object.keys(reading?.joints ?? {}).length === 24, 'the overlay has all 24 joints', String(Object.keys(reading?.joints ?? {}).length));
+
+    // what a user sees: the head stroke drawn in the head colour
+    const headColour = hexRgb('#8c564b');
+    let headPixels = 0;
+    const head = strokes[0];
+    for (let k = 0; k < 12; k++) {
+      const [x, y] = head[Math.floor((k * head.length) / 12)];
+      const px = await sketchPixel(page, x, y);
+      if (px[3] > 200 && px.slice(0, 3).every((v, c) => Math.abs(v - headColour[c]) < 45)) headPixels++;
+    }
+    check(headPixels >= 8, 'the head stroke is drawn in the head colour on the sketch', `${headPixels} of 12 samples`);
+
+    const left = await hook(page, () => window.__mannequin.jointWorld('left_wrist'));
+    const right = await hook(page, () => window.__mannequin.jointWorld('right_wrist'));
+    const headJoint = await hook(page, () => window.__mannequin.jointWorld('head'));
+    const rightShoulder = await hook(page, () => window.__mannequin.jointWorld('right_shoulder'));
+    check(dist(left, tLeft) > 0.25 && dist(right, tRight) > 0.25, 'both wrists left their T-pose positions', `left ${fmt(left)}, right ${fmt(right)}`);
+    check(left[1] > headJoint[1], 'the raised (left) hand is above the head', `wrist y ${left[1].toFixed(2)}, head y ${headJoint[1].toFixed(2)}`);
+    check(right[1] < rightShoulder[1] - 0.2, 'the other hand hangs below the shoulder', `wrist y ${right[1].toFixed(2)}, shoulder y ${rightShoulder[1].toFixed(2)}`);
+    check(await hook(page, () => window.__mannequin.withinLimits(1e-6)), 'the interpreted pose is within the joint limits');
+    const low1 = await hook(page, () => window.__mannequin.lowestPoint());
+    check(Math.abs(low1) < 3e-3, 'the posed mannequin stands on the floor', `lowest point ${low1.toFixed(4)} m`);
+    const status = await page.textContent('[data-testid="status"]');
+    check(/Read \d+ strokes/.test(status), 'the status line says the sketch was read', status.trim());
+    await page.screenshot({ path: path.join(artifacts, '01-sketch-posed.png') });
+    if (args['readme-screenshot']) copyFileSync(path.join(artifacts, '01-sketch-posed.png'), path.resolve(args['readme-screenshot']));
+
+    // -- IK: drag the hanging hand out and up --
+    const before = await hook(page, () => window.__mannequin.jointWorld('right_wrist'));
+    const anklesBefore = await hook(page, () => ['left_ankle', 'right_ankle'].map((j) => window.__mannequin.jointWorld(j)));
+    const pins = await hook(page, () => window.__mannequin.pins());
+    check(pins.includes('left_ankle') && pins.includes('right_ankle'), 'the feet are pinned by default', pins.join(' '));
+    const h = await hook(page, () => window.__mannequin.handleScreen('right_wrist'));
+    const target = [h[0] - 70, h[1] - 110];
+    await page.mouse.move(h[0], h[1]);
+    await page.mouse.down();
+    const steps = 24;
+    for (let k = 1; k <= steps; k++) {
+      await page.mouse.move(h[0] + ((target[0] - h[0]) * k) / steps, h[1] + ((target[1] - h[1]) * k) / steps);
+      await sleep(16);
+    }
+    await sleep(50);
+    await page.mouse.up();
+    const after = await hook(page, () => window.__mannequin.jointWorld('right_wrist'));
+    const onScreen = await hook(page, () => window.__mannequin.jointScreen('right_wrist'));
+    const startGap = dist(h, target);
+    const endGap = dist(onScreen, target);
+    check(endGap < 0.25 * startGap, 'the dragged hand follows the pointer', `${startGap.toFixed(0)} px -> ${endGap.toFixed(0)} px from the pointer`);
+    check(after[1] > before[1] + 0.1, 'the hand moved up', `${fmt(before)} -> ${fmt(after)}`);
+    check(await hook(page, () => window.__mannequin.withinLimits(1e-6)), 'the dragged pose is within the joint limits');
+    const anklesAfter = await hook(page, () => ['left_ankle', 'right_ankle'].map((j) => window.__mannequin.jointWorld(j)));
+    const ankleMove = Math.max(dist(anklesBefore[0], anklesAfter[0]), dist(anklesBefore[1], anklesAfter[1]));
+    check(ankleMove < 2e-3, 'the pinned feet stay put', `moved ${(ankleMove * 1000).toFixed(2)} mm`);
+    check((await hook(page, () => window.__mannequin.history().label)) === 'move right_wrist', 'the drag is one undo step');
+    await page.screenshot({ path: path.join(artifacts, '02-ik-drag.png') });
+
+    // -- undo / redo (buttons and keys) --
+    await page.click('[data-testid="btn-undo"]');
+    const undone = await hook(page, () => window.__mannequin.jointWorld('right_wrist'));
+    check(dist(undone, before) < 1e-4, 'undo puts the hand back', `${(dist(undone, before) * 1000).toFixed(2)} mm from where it was`);
+    await page.keyboard.press('Control+Shift+Z');
+    const redone = await hook(page, () => window.__mannequin.jointWorld('right_wrist'));
+    check(dist(redone, after) < 1e-4, 'Ctrl+Shift+Z redoes the drag');
+    await page.keyboard.press('Control+Z');
+    check(dist(await hook(page, () => window.__mannequin.jointWorld('right_wrist')), before) < 1e-4, 'Ctrl+Z undoes it again');
+    await page.keyboard.press('Control+Y');
+    check(dist(await hook(page, () => window.__mannequin.jointWorld('right_wrist')), after) < 1e-4, 'Ctrl+Y redoes it');
+
+    // undo reaches the sketch: the last stroke goes, with the pose it produced
+    const strokesNow = await hook(page, () => window.__mannequin.strokeCount());
+    await page.click('[data-testid="btn-undo"]');
+    await page.click('[data-testid="btn-undo"]');
+    check((await hook(page, () => window.__mannequin.strokeCount())) === strokesNow - 1, 'undo takes back the last stroke too');
+    await page.click('[data-testid="btn-redo"]');
+    await page.click('[data-testid="btn-redo"]');
+    check(dist(await hook(page, () => window.__mannequin.jointWorld('right_wrist')), after) < 1e-4, 'redo brings back stroke and drag');
+
+    // -- FK: click the raised forearm, the rotation rings appear on the elbow --
+    const elbow = await hook(page, () => window.__mannequin.jointScreen('left_elbow'));
+    const wrist = await hook(page, () => window.__mannequin.jointScreen('left_wrist'));
+    const mid = [0.5 * (elbow[0] + wrist[0]), 0.5 * (elbow[1] + wrist[1])];
+    await page.mouse.click(mid[0], mid[1]);
+    const selected = await hook(page, () => window.__mannequin.selectedJoint());
+    check(selected === 'left_elbow', 'clicking the forearm selects the elbow for turning', String(selected));
+    check(await page.isVisible('[data-testid="selection"]'), 'the page says which part is being turned');
+    await page.screenshot({ path: path.join(artifacts, '03-fk-gizmo.png') });
+    await page.keyboard.press('Escape');
+    check((await hook(page, () => window.__mannequin.selectedJoint())) === null, 'Esc puts the rings away');
+
+    // -- mirror --
+    const leftBefore = await hook(page, () => window.__mannequin.jointWorld('left_wrist'));
+    await page.click('[data-testid="btn-mirror"]');
+    const mirroredRight = await hook(page, () => window.__mannequin.jointWorld('right_wrist'));
+    const pelvis = await hook(page, () => window.__mannequin.jointWorld('pelvis'));
+    // the mirror plane is x = 0 of the world (the pelvis' x flips too)
+    check(
+      dist(mirroredRight, [-leftBefore[0], leftBefore[1], leftBefore[2]]) < 0.01 && pelvis[1] > 0.5,
+      'mirror puts the raised hand on the other side',
+      `${fmt(leftBefore)} -> right ${fmt(mirroredRight)}`,
+    );
+    await page.click('[data-testid="btn-undo"]');
+
+    // -- T-pose reset and back --
+    const tLeftNow = await hook(page, () => window.__mannequin.tPoseJointWorld('left_wrist'));
+    await page.click('[data-testid="btn-reset"]');
+    check(dist(await hook(page, () => window.__mannequin.jointWorld('left_wrist')), tLeftNow) < 1e-4, 'T-pose resets the mannequin');
+    check(await hook(page, () => Math.abs(window.__mannequin.lowestPoint()) < 2e-3), 'the reset mannequin stands on the floor');
+    await page.click('[data-testid="btn-undo"]');
+    check(dist(await hook(page, () => window.__mannequin.jointWorld('right_wrist')), after) < 1e-4, 'undo brings the pose back after the reset');
+
+    // -- exports --
+    await openExportMenu(page);
+    const glb = await download(page, 'btn-export-glb', 'mannequin.glb');
+    const glbBytes = readFileSync(glb.file);
+    const report = await validator.validateBytes(new Uint8Array(glbBytes), { uri: 'mannequin.glb', maxIssues: 50 });
+    const errors = report.issues.messages.filter((m) => m.severity === 0).map((m) => `${m.code} ${m.pointer ?? ''}`);
+    check(report.issues.numErrors === 0, 'the exported GLB passes the glTF validator', `${report.issues.numErrors} errors, ${report.issues.numWarnings} warnings ${errors.slice(0, 3).join('; ')}`);
+    const gltf = glbJson(glbBytes);
+    const node = (name) => gltf.nodes.find((n) => n.name === name);
+    const pelvisNode = node('pelvis');
+    const shoulderNode = node('left_shoulder');
+    check(!!pelvisNode && pelvisNode.translation[1] > 0.5, 'the GLB stands the mannequin on the floor', pelvisNode && fmt(pelvisNode.translation));
+    check(!!shoulderNode && Math.abs(shoulderNode.rotation?.[3] ?? 1) < 0.95, "the GLB's left shoulder is turned (the raised arm)", shoulderNode && fmt(shoulderNode.rotation ?? [0, 0, 0, 1]));
+    writeFileSync(path.join(artifacts, 'gltf-validator.json'), JSON.stringify(report, null, 1));
+
+    await openExportMenu(page);
+    const bvh = await download(page, 'btn-export-bvh', 'mannequin.bvh');
+    const bvhText = readFileSync(bvh.file, 'utf8');
+    check(bvhText.startsWith('HIERARCHY') && bvhText.includes('MOTION'), 'the BVH export is a BVH file', bvh.suggested);
+
+    await openExportMenu(page);
+    const poseFile = await download(page, 'btn-export-json', 'mannequin-pose.json');
+    const poseJson = JSON.parse(readFileSync(poseFile.file, 'utf8'));
+    const pagePose = await hook(page, () => window.__mannequin.pose());
+    const maxDiff = Math.max(...poseJson.body_pose.map((v, i) => Math.abs(v - pagePose.body_pose[i])));
+    check(poseJson.format === 'mannequin-pose/1' && maxDiff < 1e-6, "the pose JSON export holds the page's pose", `max difference ${maxDiff.toExponential(1)}`);
+
+    await openExportMenu(page);
+    const png = await download(page, 'btn-export-png', 'viewport.png');
+    const pngBytes = readFileSync(png.file);
+    check(pngBytes.subarray(1, 4).toString() === 'PNG' && pngBytes.length > 10_000, 'the PNG export is a picture of the view', `${pngBytes.length} bytes`);
+
+    await openExportMenu(page);
+    const svg = await download(page, 'btn-export-svg', 'sketch.svg');
+    const svgText = readFileSync(svg.file, 'utf8');
+    const paths = (svgText.match(/<path /g) ?? []).length;
+    check(paths === strokes.length && svgText.includes('data-part="head"') && svgText.includes('data-pressure='), 'the SVG export has every stroke with its part and pen pressure', `${paths} paths`);
+
+    // -- session: save, reload (localStorage), clear, open --
+    const sessionDl = await download(page, 'btn-save', 'session.json');
+    const session = JSON.parse(readFileSync(sessionDl.file, 'utf8'));
+    check(session.format === 'mannequin-session/1' && session.sketch.strokes.length === strokes.length, 'the saved session holds the sketch', `${session.sketch.strokes.length} strokes`);
+    await sleep(500); // the page saves its session to localStorage shortly after each change
+    await page.reload();
+    await waitFor(page, () => window.__mannequin?.ready, null, 20_000, 'the page is ready after a reload');
+    const reloaded = await hook(page, () => window.__mannequin.jointWorld('right_wrist'));
+    const reloadedStrokes = await hook(page, () => window.__mannequin.strokeCount());
+    check(reloadedStrokes === strokes.length && dist(reloaded, after) < 1e-4, 'the session survives a reload', `${reloadedStrokes} strokes, wrist ${fmt(reloaded)}, was ${fmt(after)}`);
+    await page.click('[data-testid="btn-clear"]');
+    check((await hook(page, () => window.__mannequin.strokeCount())) === 0, 'clear empties the sketch');
+    await page.setInputFiles('[data-testid="input-session"]', sessionDl.file);
+    await waitFor(page, (n) => window.__mannequin.strokeCount() === n, strokes.length, 5000, 'opening the session file brings the sketch back');
+    const opened = await hook(page, () => window.__mannequin.jointWorld('right_wrist'));
+    check(dist(opened, after) < 1e-4, 'opening the session file brings back the pose', fmt(opened));
+
+    // -- help --
+    await page.keyboard.press('?');
+    check(await page.isVisible('[data-testid="help-panel"]'), '? opens the help panel');
+    const helpText = await page.textContent('[data-testid="shortcuts"]');
+    check(/Undo/.test(helpText) && /Redo/.test(helpText) && /Mirror/.test(helpText), 'the help lists the shortcuts');
+    await page.screenshot({ path: path.join(artifacts, '04-help.png') });
+    await page.keyboard.press('Escape');
+    check(!(await page.isVisible('[data-testid="help-panel"]')), 'Esc closes the help');
+
+    // -- eraser: remove the last stroke by rubbing over it --
+    await page.click('[data-testid="btn-eraser"]');
+    // rub across the bottom of the last foot, away from the shin's lines
+    const lastStroke = strokes[strokes.length - 1];
+    const bottom = lastStroke.reduce((best, p) => (p[1] > best[1] ? p : best), lastStroke[0]);
+    await drawWithMouse(page, [[bottom[0] - 6, bottom[1] + 8], [bottom[0], bottom[1] + 1], [bottom[0] + 6, bottom[1] + 8]]);
+    const erased = await hook(page, () => window.__mannequin.strokeCount());
+    check(erased === strokes.length - 1, 'the eraser removes the stroke it touches', `${erased} strokes left of ${strokes.length}`);
+    await page.keyboard.press('Control+Z');
+    check((await hook(page, () => window.__mannequin.strokeCount())) === strokes.length, 'undo brings the erased stroke back');
+    await page.click('[data-testid="btn-pen"]');
+
+    // -- the server goes away --
+    if (!args.url) {
+      check(!(await page.isVisible('[data-testid="server-banner"]')), 'no server banner while the server runs');
+      await stopServer();
+      const banner = await waitFor(page, () => !document.querySelector('[data-testid="server-banner"]').hidden, null, 15_000, 'the banner appears when the server stops');
+      if (banner) {
+        const text = await page.textContent('[data-testid="server-banner"]');
+        check(/cannot be reached/.test(text), 'the banner says the server cannot be reached', text.trim().slice(0, 60));
+        await page.screenshot({ path: path.join(artifacts, '05-server-down.png') });
+        // drawing still works offline
+        await page.click('[data-testid="btn-pen"]');
+        const now = await page.$eval('[data-testid="paper"]', (el) => el.getBoundingClientRect().toJSON());
+        await drawWithMouse(page, [[now.left + 20, now.top + 20], [now.left + 60, now.top + 30], [now.left + 90, now.top + 25]]);
+        check((await hook(page, () => window.__mannequin.strokeCount())) === strokes.length + 1, 'drawing works while the server is down');
+        await startServer(port);
+        await page.click('[data-testid="btn-retry"]');
+        await waitFor(page, () => document.querySelector('[data-testid="server-banner"]').hidden, null, 15_000, 'the banner goes when the server is back (retry)');
+        await waitFor(page, (n) => window.__mannequin.reading()?.parts.length === n, strokes.length + 1, 30_000, 'the pending sketch is read once the server is back');
+      }
+    }
+    await context.close();
+
+    // -- a tablet held upright, touch input --
+    const tablet = await browser.newContext({ viewport: { width: 800, height: 1280 }, hasTouch: true, isMobile: false, deviceScaleFactor: 1 });
+    const tpage = await tablet.newPage();
+    tpage.on('pageerror', (e) => pageErrors.push(e.message));
+    await tpage.goto(url);
+    await waitFor(tpage, () => window.__mannequin?.ready, null, 20_000, 'the page is ready on a tablet');
+    const boxes = await tpage.evaluate(() =>
+      ['sketch-canvas', 'viewport', 'btn-undo', 'btn-export', 'btn-help'].map((id) => {
+        const r = document.querySelector(`[data-testid="${id}"]`).getBoundingClientRect();
+        return { id, w: r.width, h: r.height, right: r.right, bottom: r.bottom };
+      }),
+    );
+    const fits = boxes.every((b) => b.right <= 800 + 0.5 && b.bottom <= 1280 + 0.5 && b.w > 0);
+    check(fits, 'everything fits on an 800x1280 tablet', boxes.map((b) => `${b.id} ${b.w.toFixed(0)}x${b.h.toFixed(0)}`).join(', '));
+    check(boxes[0].w >= 400 && boxes[0].h >= 400 && boxes[1].w >= 400 && boxes[1].h >= 400, 'sketch and 3D view are both large on the tablet');
+    const tpaper = await tpage.$eval('[data-testid="paper"]', (el) => {
+      const r = el.getBoundingClientRect();
+      return { x: r.left, y: r.top, width: r.width, height: r.height };
+    });
+    const cdp = await tablet.newCDPSession(tpage);
+    const tStrokes = figureStrokes({ x: tpaper.x + 30, y: tpaper.y + 30, width: tpaper.width - 60, height: tpaper.height - 60 });
+    for (const s of tStrokes.slice(0, 4)) await drawWithTouch(cdp, s);
+    check((await hook(tpage, () => window.__mannequin.strokeCount())) === 4, 'a finger draws on the tablet', `${await hook(tpage, () => window.__mannequin.strokeCount())} strokes`);
+    await waitFor(tpage, () => window.__mannequin.reading()?.parts.length === 4, null, 30_000, 'the touch sketch is read');
+    await tpage.screenshot({ path: path.join(artifacts, '06-tablet-portrait.png') });
+    await tablet.close();
+  } finally {
+    await browser.close();
+  }
+  check(pageErrors.length === 0, 'no errors in the page', pageErrors.slice(0, 3).join(' | '));
+}
+
+try {
+  await main();
+} catch (error) {
+  check(false, 'the test ran to the end', error.stack ?? String(error));
+} finally {
+  await stopServer();
+  writeFileSync(path.join(artifacts, 'server.log'), serverLog.join(''));
+}
+console.log(`${passed} passed, ${failed} failed`);
+process.exit(failed === 0 && passed > 0 ? 0 : 1);
