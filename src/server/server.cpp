@@ -171,6 +171,8 @@ bool ServerLimits::isValid(std::string* why) const {
 
 int defaultWorkerThreads() { return std::max(4, static_cast<int>(std::thread::hardware_concurrency())); }
 
+int defaultConcurrentInterpretations() { return std::max(1, static_cast<int>(std::thread::hardware_concurrency())); }
+
 bool ServerOptions::isValid(std::string* why) const {
   const auto fail = [&](const std::string& message) {
     if (why) *why = message;

@@ -501,6 +501,14 @@ void expectConcurrentRequestsAgree(Server& server) {
 
 TEST_F(ServerTest, ConcurrentRequestsAllSucceed) { expectConcurrentRequestsAgree(*server_); }
 
+TEST_F(ServerTest, ConcurrentRequestsWaitForASingleInterpretationSlot) {
+  ServerOptions o = options();
+  o.max_concurrent_interpretations = 1;
+  Server one_at_a_time(o, interpreter_);
+  one_at_a_time.start();
+  expectConcurrentRequestsAgree(one_at_a_time);
+}
+
 TEST_F(ServerTest, ConcurrentInterpretationsShareOneInterpreter) {
   ServerOptions o = options();
   o.max_concurrent_interpretations = 3;  // the interpreter runs them at once

@@ -52,6 +52,8 @@ struct ServerLimits {
 // it is open, so fewer workers than a page's parallel downloads would make
 // API calls queue behind idle connections. More on machines with more cores.
 int defaultWorkerThreads();
+// The number of hardware threads (at least 1).
+int defaultConcurrentInterpretations();
 
 struct ServerOptions {
   std::string host = "127.0.0.1";  // address to listen on ("0.0.0.0": every interface)
@@ -62,9 +64,10 @@ struct ServerOptions {
   // build the front end.
   std::string web_dir;
   int worker_threads = defaultWorkerThreads();  // connections served at once
-  // Interpretations run at once (the rest wait their turn). The network is
-  // CPU-bound, so more than the cores only adds latency to each.
-  int max_concurrent_interpretations = 1;
+  // Interpretations run at once on the shared Interpreter (the rest wait
+  // their turn). The network is CPU-bound, so more than the cores only adds
+  // latency to each.
+  int max_concurrent_interpretations = defaultConcurrentInterpretations();
   // Seconds an idle keep-alive connection stays open. Short, because a
   // connection holds a worker while open, and stop() waits for it.
   int keep_alive_timeout_s = 1;
