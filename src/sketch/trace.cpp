@@ -209,7 +209,8 @@ void mergeCloseJunctions(Graph& g, double merge_length) {
   std::vector<int> order;
   for (std::size_t e = 0; e < g.edges.size(); ++e) {
     const Edge& edge = g.edges[e];
-    if (edge.removed || edge.node[0] < 0 || edge.node[1] < 0 || edge.length > merge_length) continue;
+    if (edge.removed || edge.node[0] < 0 || edge.node[1] < 0 || edge.length > merge_length)
+      continue;
     if (g.nodes[edge.node[0]].degree < 3 || g.nodes[edge.node[1]].degree < 3) continue;
     order.push_back(int(e));
   }

@@ -58,9 +58,8 @@ cairo_status_t readPngBytes(void* closure, unsigned char* out, unsigned int leng
 WorkingImage paintToWorking(cairo_surface_t* source, int width, int height,
                             const TraceOptions& options) {
   const int longest = std::max(width, height);
-  const double shrink = longest > options.max_working_size
-                            ? double(options.max_working_size) / longest
-                            : 1.0;
+  const double shrink =
+      longest > options.max_working_size ? double(options.max_working_size) / longest : 1.0;
   const int ww = std::max(1, int(std::lround(width * shrink)));
   const int wh = std::max(1, int(std::lround(height * shrink)));
 
@@ -75,8 +74,8 @@ WorkingImage paintToWorking(cairo_surface_t* source, int width, int height,
   cairo_scale(cr, double(ww) / width, double(wh) / height);
   cairo_set_source_surface(cr, source, 0, 0);
   cairo_pattern_t* pattern = cairo_get_source(cr);
-  cairo_pattern_set_filter(pattern, ww == width && wh == height ? CAIRO_FILTER_NEAREST
-                                                                : CAIRO_FILTER_GOOD);
+  cairo_pattern_set_filter(pattern,
+                           ww == width && wh == height ? CAIRO_FILTER_NEAREST : CAIRO_FILTER_GOOD);
   // Pad, not transparent, beyond the edges: a dark border stays dark.
   cairo_pattern_set_extend(pattern, CAIRO_EXTEND_PAD);
   cairo_paint(cr);
@@ -103,7 +102,8 @@ WorkingImage paintToWorking(cairo_surface_t* source, int width, int height,
       const std::uint32_t p = row[x];
       // Rec. 709 luma of the sRGB-encoded values: what "dark" looks like.
       const float luma = (0.2126f * float((p >> 16) & 0xFF) + 0.7152f * float((p >> 8) & 0xFF) +
-                          0.0722f * float(p & 0xFF)) / 255.0f;
+                          0.0722f * float(p & 0xFF)) /
+                         255.0f;
       dst[x] = 1.0f - luma;
     }
   }
@@ -240,8 +240,10 @@ std::vector<float> paperBrightness(const std::vector<float>& l, int w, int h, in
     for (int x = 0; x < w; ++x) {
       int x0, x1;
       const float fx = float(cell((x + 0.5) * nx / w - 0.5, nx, x0, x1));
-      const float top = (1 - fx) * mended[std::size_t(y0) * nx + x0] + fx * mended[std::size_t(y0) * nx + x1];
-      const float bottom = (1 - fx) * mended[std::size_t(y1) * nx + x0] + fx * mended[std::size_t(y1) * nx + x1];
+      const float top =
+          (1 - fx) * mended[std::size_t(y0) * nx + x0] + fx * mended[std::size_t(y0) * nx + x1];
+      const float bottom =
+          (1 - fx) * mended[std::size_t(y1) * nx + x0] + fx * mended[std::size_t(y1) * nx + x1];
       paper[std::size_t(y) * w + x] = std::clamp((1 - fy) * top + fy * bottom, 0.02f, 1.0f);
     }
   }
@@ -274,7 +276,8 @@ double noiseSigma(const std::vector<float>& d, int w, int h, int block) {
     for (int bx = 0; bx < nx; ++bx) {
       values.clear();
       for (int y = by * h / ny; y < (by + 1) * h / ny; ++y) {
-        for (int x = bx * w / nx; x < (bx + 1) * w / nx; ++x) values.push_back(d[std::size_t(y) * w + x]);
+        for (int x = bx * w / nx; x < (bx + 1) * w / nx; ++x)
+          values.push_back(d[std::size_t(y) * w + x]);
       }
       if (values.empty()) continue;
       const float m = median(values, -1.0f, 1.0f);
@@ -388,10 +391,14 @@ bool smallerThan(const Component& c, double size) {
 
 std::string_view thresholdModeName(ThresholdMode mode) {
   switch (mode) {
-    case ThresholdMode::kBackground: return "background";
-    case ThresholdMode::kSauvola: return "sauvola";
-    case ThresholdMode::kOtsu: return "otsu";
-    case ThresholdMode::kFixed: return "fixed";
+    case ThresholdMode::kBackground:
+      return "background";
+    case ThresholdMode::kSauvola:
+      return "sauvola";
+    case ThresholdMode::kOtsu:
+      return "otsu";
+    case ThresholdMode::kFixed:
+      return "fixed";
   }
   return "background";
 }
@@ -402,7 +409,8 @@ bool TraceOptions::IsValid(std::string* why) const {
     return false;
   };
   auto in = [](double v, double lo, double hi) { return v >= lo && v <= hi; };
-  if (!(fixed_threshold > 0 && fixed_threshold < 1)) return bad("fixed_threshold must be in (0, 1)");
+  if (!(fixed_threshold > 0 && fixed_threshold < 1))
+    return bad("fixed_threshold must be in (0, 1)");
   if (!(sauvola_k > 0 && sauvola_k < 1)) return bad("sauvola_k must be in (0, 1)");
   if (!in(window, 0.01, 0.5)) return bad("window must be in [0.01, 0.5] of the longer side");
   if (!(weak_ratio > 0 && weak_ratio <= 1)) return bad("weak_ratio must be in (0, 1]");
@@ -438,8 +446,8 @@ WorkingImage decodePngInk(std::span<const std::byte> png, const TraceOptions& op
   const std::uint32_t w = readBigEndian32(png, 16), h = readBigEndian32(png, 20);
   if (w == 0 || h == 0) throw InputError(str(source) + ": cannot decode the PNG: zero size");
   if (double(w) * h > options.max_input_pixels || w > 32767 || h > 32767) {
-    throw InputError(str(source) + ": the PNG is " + std::to_string(w) + " x " +
-                     std::to_string(h) + " pixels, more than the limit (" +
+    throw InputError(str(source) + ": the PNG is " + std::to_string(w) + " x " + std::to_string(h) +
+                     " pixels, more than the limit (" +
                      std::to_string(std::lround(options.max_input_pixels / 1e6)) +
                      " megapixels, 32767 a side)");
   }
@@ -447,8 +455,14 @@ WorkingImage decodePngInk(std::span<const std::byte> png, const TraceOptions& op
   SurfacePtr decoded(cairo_image_surface_create_from_png_stream(readPngBytes, &stream));
   const cairo_status_t status = cairo_surface_status(decoded.get());
   if (status != CAIRO_STATUS_SUCCESS) {
-    throw InputError(str(source) + ": cannot decode the PNG (" + cairo_status_to_string(status) +
-                     ")");
+    // Cairo reports libpng's complaints (a bad checksum, missing data) as
+    // "out of memory" or a read error; the size was checked above, so
+    // those mean a damaged file.
+    const bool damaged = status == CAIRO_STATUS_NO_MEMORY || status == CAIRO_STATUS_READ_ERROR ||
+                         status == CAIRO_STATUS_PNG_ERROR;
+    throw InputError(str(source) + ": cannot decode the PNG: " +
+                     (damaged ? std::string("the file is damaged or cut short")
+                              : std::string(cairo_status_to_string(status))));
   }
   try {
     return paintToWorking(decoded.get(), cairo_image_surface_get_width(decoded.get()),
@@ -483,7 +497,8 @@ WorkingImage workingImage(const RasterImage& ink, const TraceOptions& options) {
   for (int y = 0; y < ink.height; ++y) {
     auto* row = reinterpret_cast<std::uint32_t*>(data + std::size_t(y) * stride);
     for (int x = 0; x < ink.width; ++x) {
-      const auto v = std::uint32_t(std::lround(255.0f * (1.0f - std::clamp(ink.at(y, x), 0.0f, 1.0f))));
+      const auto v =
+          std::uint32_t(std::lround(255.0f * (1.0f - std::clamp(ink.at(y, x), 0.0f, 1.0f))));
       row[x] = (v << 16) | (v << 8) | v;
     }
   }

@@ -91,13 +91,13 @@ Sketch scaled(Sketch s, double k) {
 
 // How a drawing is put on paper and photographed.
 struct Look {
-  double line_width = 3;         // px
-  double ink = 0.0;              // luminance of the ink, 0 black
-  double paper = 1.0;            // luminance of the paper
-  double light_falloff = 0.0;    // illumination drops by this fraction across the page
-  double noise = 0.0;            // sigma of Gaussian noise, luminance units
-  int blur = 0;                  // box blur radius, px
-  int specks = 0;                // dust: dark dots 1-2 px across
+  double line_width = 3;           // px
+  double ink = 0.0;                // luminance of the ink, 0 black
+  double paper = 1.0;              // luminance of the paper
+  double light_falloff = 0.0;      // illumination drops by this fraction across the page
+  double noise = 0.0;              // sigma of Gaussian noise, luminance units
+  int blur = 0;                    // box blur radius, px
+  int specks = 0;                  // dust: dark dots 1-2 px across
   bool transparent_paper = false;  // RGBA with the paper fully transparent
   bool grey_png = false;           // an 8-bit grey PNG
 };
@@ -272,6 +272,70 @@ void dumpOverlay(const std::string& name, const Bytes& png, const Sketch& traced
   cairo_surface_destroy(input);
 }
 
+// With MANNEQUIN_TRACE_DUMP=DIR, writes DIR/<name>_comparison.png: the
+// input on the left, the traced strokes (one colour each, nodes as dots)
+// on the right, at half size: the picture in docs/sketch-formats.md.
+void dumpComparison(const std::string& name, const Bytes& png, const Sketch& traced) {
+  const char* dir = std::getenv("MANNEQUIN_TRACE_DUMP");
+  if (!dir) return;
+  struct Reader {
+    const Bytes* data;
+    std::size_t at = 0;
+  } reader{&png};
+  cairo_surface_t* input = cairo_image_surface_create_from_png_stream(
+      [](void* c, unsigned char* out, unsigned int n) {
+        auto* r = static_cast<Reader*>(c);
+        if (r->data->size() - r->at < n) return CAIRO_STATUS_READ_ERROR;
+        std::memcpy(out, r->data->data() + r->at, n);
+        r->at += n;
+        return CAIRO_STATUS_SUCCESS;
+      },
+      &reader);
+  const double w = traced.width, h = traced.height, k = 0.5;
+  cairo_surface_t* surface =
+      cairo_image_surface_create(CAIRO_FORMAT_RGB24, int(2 * w * k), int(h * k));
+  cairo_t* cr = cairo_create(surface);
+  cairo_scale(cr, k, k);
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_paint(cr);
+  cairo_set_source_surface(cr, input, 0, 0);
+  cairo_pattern_set_filter(cairo_get_source(cr), CAIRO_FILTER_GOOD);
+  cairo_rectangle(cr, 0, 0, w, h);
+  cairo_fill(cr);
+  cairo_translate(cr, w, 0);
+  cairo_set_line_width(cr, 3);
+  cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
+  cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+  for (std::size_t s = 0; s < traced.strokes.size(); ++s) {
+    const double hue = std::fmod(s * 0.61803398875, 1.0) * 6;
+    cairo_set_source_rgb(cr, 0.85 * std::clamp(std::abs(hue - 3) - 1, 0.0, 1.0),
+                         0.85 * std::clamp(2 - std::abs(hue - 2), 0.0, 1.0),
+                         0.85 * std::clamp(2 - std::abs(hue - 4), 0.0, 1.0));
+    for (const Eigen::Vector2d& p : traced.strokes[s].points) cairo_line_to(cr, p.x(), p.y());
+    cairo_stroke(cr);
+    for (const Eigen::Vector2d& p : traced.strokes[s].points) {
+      cairo_arc(cr, p.x(), p.y(), 3.5, 0, 2 * std::numbers::pi);
+      cairo_fill(cr);
+    }
+  }
+  cairo_set_source_rgb(cr, 0.6, 0.6, 0.6);
+  cairo_set_line_width(cr, 2);
+  cairo_move_to(cr, 0, 0);
+  cairo_line_to(cr, 0, h);
+  cairo_stroke(cr);
+  cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
+  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_font_size(cr, 30);
+  cairo_move_to(cr, 20, 40);
+  const std::string label = "traced: " + std::to_string(traced.strokes.size()) + " strokes";
+  cairo_show_text(cr, label.c_str());
+  cairo_destroy(cr);
+  fs::create_directories(dir);
+  cairo_surface_write_to_png(surface, (fs::path(dir) / (name + "_comparison.png")).c_str());
+  cairo_surface_destroy(surface);
+  cairo_surface_destroy(input);
+}
+
 // Points every `step` px along the drawn (visible) parts of the strokes.
 std::vector<Eigen::Vector2d> samples(const Sketch& sketch, double step = 1.0) {
   std::vector<Eigen::Vector2d> out;
@@ -314,10 +378,10 @@ std::vector<double> nearestDistances(const std::vector<Eigen::Vector2d>& from,
 }
 
 struct Chamfer {
-  double traced_max = 0;      // traced -> drawing, worst, px
+  double traced_max = 0;  // traced -> drawing, worst, px
   double traced_mean = 0;
-  double covered = 0;         // fraction of the drawing within `tolerance` of the tracing
-  double drawing_max = 0;     // drawing -> traced, worst, px
+  double covered = 0;      // fraction of the drawing within `tolerance` of the tracing
+  double drawing_max = 0;  // drawing -> traced, worst, px
   Eigen::Vector2d traced_worst = Eigen::Vector2d::Zero(), drawing_worst = Eigen::Vector2d::Zero();
 };
 
@@ -372,10 +436,9 @@ std::ostream& operator<<(std::ostream& os, const Chamfer& c) {
 
 std::string describe(const TraceInfo& i) {
   std::ostringstream os;
-  os << i.width << "x" << i.height << " working " << i.working_width << "x"
-            << i.working_height << " threshold " << i.threshold << " ink " << i.ink_fraction
-            << " pen " << i.pen_width << " junctions " << i.junctions << " spurs "
-            << i.spurs_removed;
+  os << i.width << "x" << i.height << " working " << i.working_width << "x" << i.working_height
+     << " threshold " << i.threshold << " ink " << i.ink_fraction << " pen " << i.pen_width
+     << " junctions " << i.junctions << " spurs " << i.spurs_removed;
   return os.str();
 }
 
@@ -425,8 +488,8 @@ TEST(Trace, SimplifiesToFewNodesWithinTolerance) {
   s.strokes.push_back(ellipse({200, 270}, 90, 90, 0, 128));
   const Sketch traced = tracePng(renderPng(s, {}), {}, "shapes.png");
   ASSERT_EQ(traced.strokes.size(), 2u);
-  const Stroke& line = traced.strokes[0].size() < traced.strokes[1].size() ? traced.strokes[0]
-                                                                           : traced.strokes[1];
+  const Stroke& line =
+      traced.strokes[0].size() < traced.strokes[1].size() ? traced.strokes[0] : traced.strokes[1];
   const Stroke& circle = &line == &traced.strokes[0] ? traced.strokes[1] : traced.strokes[0];
   EXPECT_LE(line.size(), 4);
   EXPECT_TRUE(isClosed(circle));
@@ -453,9 +516,10 @@ TEST(Trace, CrossingLinesStayTwoStrokes) {
       TraceInfo info;
       const Bytes png = renderPng(s, look);
       const Sketch traced = tracePng(png, {}, "x.png", &info);
-      dumpOverlay("cross_" + std::to_string(int(angle_deg)) + "_" + std::to_string(int(width)),
-                  png, traced);
-      ASSERT_EQ(traced.strokes.size(), 2u) << angle_deg << " deg, width " << width << ": " << describe(info);
+      dumpOverlay("cross_" + std::to_string(int(angle_deg)) + "_" + std::to_string(int(width)), png,
+                  traced);
+      ASSERT_EQ(traced.strokes.size(), 2u)
+          << angle_deg << " deg, width " << width << ": " << describe(info);
       // Each traced stroke runs from one end of a drawn line to its other.
       for (const Stroke& t : traced.strokes) {
         const Eigen::Vector2d a0 = t.points.front(), a1 = t.points.back();
@@ -475,7 +539,7 @@ TEST(Trace, CrossingLinesStayTwoStrokes) {
 TEST(Trace, TJunctionKeepsTheBarWholeAndTheCircleClosed) {
   Sketch s;
   s.width = s.height = 400;
-  s.strokes.push_back(polyline({{60, 200}, {340, 200}}));  // bar
+  s.strokes.push_back(polyline({{60, 200}, {340, 200}}));   // bar
   s.strokes.push_back(polyline({{200, 200}, {200, 360}}));  // stem
   s.strokes.push_back(ellipse({200, 120}, 50, 50, 0));      // head on a neck
   s.strokes.push_back(polyline({{200, 170}, {200, 200}}));  // the neck
@@ -521,6 +585,7 @@ TEST(Trace, PhotoWithUnevenLightGreyPaperNoiseAndBlurStillTraces) {
   const Bytes png = renderPng(drawing, photo);
   const Sketch traced = tracePng(png, {}, "photo.png", &info);
   dumpOverlay("photo", png, traced);
+  dumpComparison("photo", png, traced);
   // The pen is 4 px, blurred: 4 px of tolerance at 1000 px.
   const Chamfer c = chamfer(drawing, traced, 3.0);
   EXPECT_LT(c.traced_max, 4.0) << c << "; " << describe(info);
@@ -620,13 +685,19 @@ TEST(Trace, HugeImageIsDownscaledAndMapsBack) {
   look.line_width = 10;
   const Bytes png = renderPng(drawing, look);
   TraceInfo info;
-  const auto start = std::chrono::steady_clock::now();
-  const Sketch traced = tracePng(png, {}, "huge.png", &info);
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  const WorkingImage working = decodePngInk(png, {}, "huge.png");
+  const auto decoded = Clock::now();
+  const Sketch traced = traceInk(working, {}, "huge.png", &info);
+  const auto end = Clock::now();
   dumpOverlay("huge", png, traced);
-  std::printf("tracing a 4000 x 3000 PNG (%zu bytes): %.2f s, %zu strokes\n", png.size(), seconds,
-              traced.strokes.size());
+  std::printf(
+      "tracing a 4000 x 3000 PNG (%zu bytes): %.2f s (decode and downscale %.2f s, "
+      "trace %.2f s), %zu strokes\n",
+      png.size(), std::chrono::duration<double>(end - start).count(),
+      std::chrono::duration<double>(decoded - start).count(),
+      std::chrono::duration<double>(end - decoded).count(), traced.strokes.size());
   EXPECT_EQ(info.working_width, 1600);
   EXPECT_EQ(info.working_height, 1200);
   EXPECT_NEAR(info.scale, 2.5, 1e-9);
@@ -657,8 +728,8 @@ TEST(Trace, ReadSketchFileTakesPng) {
   const Bytes png = renderPng(figure(), {});
   for (const char* name : {"drawing.png", "drawing.PNG", "drawing_without_extension"}) {
     const fs::path path = dir / name;
-    std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(png.data()),
-                                                std::streamsize(png.size()));
+    std::ofstream(path, std::ios::binary)
+        .write(reinterpret_cast<const char*>(png.data()), std::streamsize(png.size()));
     const Sketch s = readSketchFile(path);
     EXPECT_EQ(s.width, 800) << name;
     EXPECT_GT(s.strokes.size(), 5u) << name;
@@ -715,16 +786,18 @@ TEST(Trace, DarkInvertedOrAllInkImagesAreAClearError) {
   dark.paper = 0.05;
   dark.ink = 0.0;
   dark.noise = 0.02;
-  EXPECT_NE(errorOf([&] { tracePng(renderPng(figure(), dark), {}, "dark.png"); })
-                .find("dark.png: the image is too dark"),
+  EXPECT_NE(errorOf([&] {
+              tracePng(renderPng(figure(), dark), {}, "dark.png");
+            }).find("dark.png: the image is too dark"),
             std::string::npos);
   // Light lines on a dark board.
   Look negative;
   negative.paper = 0.15;
   negative.ink = 1.0;
   negative.line_width = 6;
-  EXPECT_NE(errorOf([&] { tracePng(renderPng(figure(), negative), {}, "board.png"); })
-                .find("board.png: the image is too dark"),
+  EXPECT_NE(errorOf([&] {
+              tracePng(renderPng(figure(), negative), {}, "board.png");
+            }).find("board.png: the image is too dark"),
             std::string::npos);
   // A threshold that takes the grey paper for ink.
   Look grey;
@@ -746,7 +819,9 @@ TEST(Trace, CorruptFilesAreAClearError) {
             std::string::npos);
   // Cut short, and with the pixel data scrambled.
   const Bytes truncated(png.begin(), png.begin() + png.size() / 2);
-  EXPECT_NE(errorOf([&] { tracePng(truncated, {}, "b.png"); }).find("b.png: cannot decode the PNG"),
+  EXPECT_NE(errorOf([&] {
+              tracePng(truncated, {}, "b.png");
+            }).find("b.png: cannot decode the PNG: the file is damaged"),
             std::string::npos);
   Bytes scrambled = png;
   for (std::size_t i = 100; i < scrambled.size(); i += 7) scrambled[i] ^= std::byte{0x5A};

@@ -114,12 +114,12 @@ struct TraceOptions {
 struct TraceInfo {
   int width = 0, height = 0;                  // input image, px
   int working_width = 0, working_height = 0;  // after downscaling, px
-  double scale = 1.0;            // input px per working px (>= 1)
-  double threshold = 0.0;        // the threshold used (on d for kBackground, on L otherwise)
-  double ink_fraction = 0.0;     // ink pixels / all pixels, after speck removal
-  double pen_width = 0.0;        // estimated line width, working px
+  double scale = 1.0;                         // input px per working px (>= 1)
+  double threshold = 0.0;     // the threshold used (on d for kBackground, on L otherwise)
+  double ink_fraction = 0.0;  // ink pixels / all pixels, after speck removal
+  double pen_width = 0.0;     // estimated line width, working px
   int skeleton_pixels = 0;
-  int junctions = 0;             // graph nodes of degree >= 3
+  int junctions = 0;  // graph nodes of degree >= 3
   int spurs_removed = 0;
 };
 
