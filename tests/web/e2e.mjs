@@ -78,7 +78,7 @@ function freePort() {
 let server = null;
 const serverLog = [];
 async function startServer(port) {
-  const child = spawn(bin, ['serve', '--host', '127.0.0.1', '--port', String(port), '--model', model, '--web', webDir, '--threads', '1'], {
+  const child = spawn(bin, ['serve', '--host', '127.0.0.1', '--port', String(port), '--model', model, '--web', webDir, '--threads', '2'], {
     stdio: ['ignore', 'pipe', 'pipe'],
   });
   server = child;
@@ -351,6 +351,7 @@ async function main() {
     check(dist(await hook(page, () => window.__mannequin.jointWorld('right_wrist')), after) < 1e-4, 'redo brings back stroke and drag');
 
     // -- FK: click the raised forearm, the rotation rings appear on the elbow --
+    const leftNowBeforeTurn = await hook(page, () => window.__mannequin.jointWorld('left_wrist'));
     const elbow = await hook(page, () => window.__mannequin.jointScreen('left_elbow'));
     const wrist = await hook(page, () => window.__mannequin.jointScreen('left_wrist'));
     const mid = [0.5 * (elbow[0] + wrist[0]), 0.5 * (elbow[1] + wrist[1])];
@@ -358,9 +359,47 @@ async function main() {
     const selected = await hook(page, () => window.__mannequin.selectedJoint());
     check(selected === 'left_elbow', 'clicking the forearm selects the elbow for turning', String(selected));
     check(await page.isVisible('[data-testid="selection"]'), 'the page says which part is being turned');
-    await page.screenshot({ path: path.join(artifacts, '03-fk-gizmo.png') });
     await page.keyboard.press('Escape');
     check((await hook(page, () => window.__mannequin.selectedJoint())) === null, 'Esc puts the rings away');
+
+    // turn the raised upper arm with the gizmo's view ring, far past its limits
+    const shoulder = await hook(page, () => window.__mannequin.jointScreen('left_shoulder'));
+    const upper = [0.5 * (shoulder[0] + elbow[0]), 0.5 * (shoulder[1] + elbow[1])];
+    await page.mouse.click(upper[0], upper[1]);
+    check((await hook(page, () => window.__mannequin.selectedJoint())) === 'left_shoulder', 'clicking the upper arm selects the shoulder');
+    const centre = await hook(page, () => window.__mannequin.jointScreen('left_shoulder'));
+    let ring = null;
+    for (let r = 10; r < 260 && !ring; r += 3) {
+      for (const [dx, dy] of [[0, 1], [1, 0], [-1, 0], [0, -1]]) {
+        const p = [centre[0] + dx * r, centre[1] + dy * r];
+        await page.mouse.move(p[0], p[1]);
+        if ((await hook(page, () => window.__mannequin.gizmoAxis())) === 'E') {
+          ring = { p, dx, dy, r };
+          break;
+        }
+      }
+    }
+    if (check(!!ring, "the gizmo's view ring is under the pointer somewhere around the shoulder")) {
+      const poseBefore = await hook(page, () => window.__mannequin.pose());
+      await page.mouse.down();
+      // sweep 200 degrees around the joint
+      const a0 = Math.atan2(ring.dy, ring.dx);
+      for (let k = 1; k <= 40; k++) {
+        const a = a0 + (k / 40) * ((200 * Math.PI) / 180);
+        await page.mouse.move(centre[0] + ring.r * Math.cos(a), centre[1] + ring.r * Math.sin(a));
+      }
+      await page.mouse.up();
+      const poseAfter = await hook(page, () => window.__mannequin.pose());
+      const turned = Math.max(...[0, 1, 2].map((k) => Math.abs(poseAfter.body_pose[3 * 15 + k] - poseBefore.body_pose[3 * 15 + k])));
+      check(turned > 0.05, 'dragging the ring turns the shoulder', `axis-angle change ${turned.toFixed(2)} rad`);
+      check(await hook(page, () => window.__mannequin.withinLimits(1e-6)), 'the turned pose is clamped to the joint limits');
+      check((await hook(page, () => window.__mannequin.history().label)) === 'turn', 'the turn is one undo step');
+      check(await hook(page, () => Math.abs(window.__mannequin.lowestPoint()) < 3e-3), 'the mannequin still stands on the floor after the turn');
+      await page.screenshot({ path: path.join(artifacts, '03-fk-gizmo.png') });
+      await page.click('[data-testid="btn-undo"]');
+      check(dist(await hook(page, () => window.__mannequin.jointWorld('left_wrist')), leftNowBeforeTurn) < 1e-4, 'undo takes the turn back');
+    }
+    await page.keyboard.press('Escape');
 
     // -- mirror --
     const leftBefore = await hook(page, () => window.__mannequin.jointWorld('left_wrist'));
@@ -437,6 +476,41 @@ async function main() {
     await waitFor(page, (n) => window.__mannequin.strokeCount() === n, strokes.length, 5000, 'opening the session file brings the sketch back');
     const opened = await hook(page, () => window.__mannequin.jointWorld('right_wrist'));
     check(dist(opened, after) < 1e-4, 'opening the session file brings back the pose', fmt(opened));
+
+    // -- the depth chooser: a session whose reading has another depth reading --
+    const altSession = JSON.parse(JSON.stringify(session));
+    const alt = JSON.parse(JSON.stringify(session.pose));
+    alt.body_pose[3 * 17 + 1] += 0.8; // the left elbow (joint 18) bent another way: another reading
+    altSession.alternatives = [
+      { description: 'As read', score: 1, ...session.pose },
+      { description: 'left forearm toward the viewer', score: 0.62, ...alt },
+    ];
+    altSession.alternative = 0;
+    const altFile = path.join(artifacts, 'session-with-alternatives.json');
+    writeFileSync(altFile, JSON.stringify(altSession));
+    await page.setInputFiles('[data-testid="input-session"]', altFile);
+    await waitFor(page, () => !document.querySelector('[data-testid="alternatives"]').hidden, null, 5000, 'the depth chooser shows when there are other readings');
+    const altButtons = await page.$$eval('[data-testid="alternatives-list"] button', (bs) => bs.map((b) => b.textContent));
+    check(altButtons.length === 2 && /toward the viewer/.test(altButtons[1]), 'the chooser lists each reading', altButtons.join(' | '));
+    const wristAsRead = await hook(page, () => window.__mannequin.jointWorld('left_wrist'));
+    await page.click('[data-testid="alternative-1"]');
+    const wristAlt = await hook(page, () => window.__mannequin.jointWorld('left_wrist'));
+    check(dist(wristAlt, wristAsRead) > 0.05, 'choosing the other reading changes the pose', `${fmt(wristAsRead)} -> ${fmt(wristAlt)}`);
+    check((await page.getAttribute('[data-testid="alternative-1"]', 'aria-pressed')) === 'true', 'the chosen reading is marked');
+    await page.click('[data-testid="btn-undo"]');
+    check(dist(await hook(page, () => window.__mannequin.jointWorld('left_wrist')), wristAsRead) < 1e-4, 'undo goes back to the first reading');
+
+    // -- a reference image under the sketch --
+    await page.setInputFiles('[data-testid="input-reference"]', png.file);
+    await waitFor(page, () => {
+      const img = document.querySelector('[data-testid="reference-image"]');
+      return !img.hidden && img.complete && img.naturalWidth > 0;
+    }, null, 5000, 'a reference image shows under the sketch');
+    await page.fill('[data-testid="reference-opacity"]', '0.7');
+    const opacity = await page.$eval('[data-testid="reference-image"]', (img) => getComputedStyle(img).opacity);
+    check(Math.abs(Number(opacity) - 0.7) < 0.01, 'the opacity slider sets how strongly it shows', opacity);
+    await page.click('[data-testid="btn-reference-remove"]');
+    check(await page.isHidden('[data-testid="reference-image"]'), 'the reference image can be removed');
 
     // -- help --
     await page.keyboard.press('?');

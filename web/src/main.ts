@@ -44,6 +44,7 @@ export interface TestHook {
   alternatives(): { description: string; score: number }[];
   history(): { index: number; length: number; label: string };
   selectedJoint(): string | null;
+  gizmoAxis(): string | null;
   pins(): string[];
   lastError: string | null;
 }
@@ -104,6 +105,7 @@ class App {
       alternatives: () => app.history.current.alternatives.map((a) => ({ description: a.description, score: a.score })),
       history: () => ({ ...app.history.position, label: app.history.current.label }),
       selectedJoint: () => app.viewer.selectedJoint,
+      gizmoAxis: () => app.viewer.gizmoAxis,
       pins: () => [...app.pins],
     };
     window.__mannequin = this.hook;

@@ -385,6 +385,11 @@ export class Viewer {
     return this.selected;
   }
 
+  /** The gizmo ring under the pointer ("X", "Y", "Z", "E", "XYZE") or null. */
+  get gizmoAxis(): string | null {
+    return this.selected ? this.gizmo.axis : null;
+  }
+
   private syncProxy(): void {
     if (!this.selected || !this.pose) return;
     const j = JOINT_NAMES.indexOf(this.selected as (typeof JOINT_NAMES)[number]);
