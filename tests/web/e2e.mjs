@@ -78,12 +78,19 @@ function freePort() {
 let server = null;
 const serverLog = [];
 async function startServer(port) {
-  const child = spawn(bin, ['serve', '--host', '127.0.0.1', '--port', String(port), '--model', model, '--web', webDir, '--threads', '2'], {
-    stdio: ['ignore', 'pipe', 'pipe'],
-  });
+  const child = spawn(
+    bin,
+    ['serve', '--host', '127.0.0.1', '--port', String(port), '--model', model, '--web', webDir, '--threads', '2'],
+    {
+      stdio: ['ignore', 'pipe', 'pipe'],
+    },
+  );
   server = child;
   const url = await new Promise((resolve, reject) => {
-    const timer = setTimeout(() => reject(new Error('the server printed no "Listening on" line within 120 s')), 120_000);
+    const timer = setTimeout(
+      () => reject(new Error('the server printed no "Listening on" line within 120 s')),
+      120_000,
+    );
     let buffer = '';
     const onData = (chunk) => {
       const text = chunk.toString();
@@ -101,8 +108,14 @@ async function startServer(port) {
       clearTimeout(timer);
       reject(new Error(`the server exited with code ${code} before listening:\n${serverLog.join('')}`));
     });
+    child.once('error', (error) => {
+      clearTimeout(timer);
+      reject(new Error(`the server could not be started (${bin}): ${error.message}`));
+    });
   });
   child.removeAllListeners('exit');
+  child.removeAllListeners('error');
+  child.on('error', (error) => serverLog.push(`server process error: ${error.message}\n`));
   child.on('exit', () => {
     if (server === child) server = null;
   });
@@ -146,9 +159,15 @@ async function drawWithPen(page, points) {
   await page.evaluate((pts) => {
     const canvas = document.querySelector('[data-testid="sketch-canvas"]');
     const base = { pointerId: 7, pointerType: 'pen', isPrimary: true, bubbles: true, cancelable: true, composed: true };
-    const at = (i) => ({ ...base, clientX: pts[i][0], clientY: pts[i][1], pressure: 0.3 + 0.5 * Math.sin((Math.PI * i) / (pts.length - 1 || 1)) });
+    const at = (i) => ({
+      ...base,
+      clientX: pts[i][0],
+      clientY: pts[i][1],
+      pressure: 0.3 + 0.5 * Math.sin((Math.PI * i) / (pts.length - 1 || 1)),
+    });
     canvas.dispatchEvent(new PointerEvent('pointerdown', { ...at(0), button: 0, buttons: 1 }));
-    for (let i = 1; i < pts.length; i++) canvas.dispatchEvent(new PointerEvent('pointermove', { ...at(i), button: -1, buttons: 1 }));
+    for (let i = 1; i < pts.length; i++)
+      canvas.dispatchEvent(new PointerEvent('pointermove', { ...at(i), button: -1, buttons: 1 }));
     canvas.dispatchEvent(new PointerEvent('pointerup', { ...at(pts.length - 1), button: 0, buttons: 0, pressure: 0 }));
   }, points);
 }
@@ -157,7 +176,8 @@ async function drawWithPen(page, points) {
 async function drawWithTouch(cdp, points) {
   const tp = ([x, y]) => [{ x, y, id: 1, radiusX: 2, radiusY: 2, force: 0.5 }];
   await cdp.send('Input.dispatchTouchEvent', { type: 'touchStart', touchPoints: tp(points[0]) });
-  for (const p of points.slice(1)) await cdp.send('Input.dispatchTouchEvent', { type: 'touchMove', touchPoints: tp(p) });
+  for (const p of points.slice(1))
+    await cdp.send('Input.dispatchTouchEvent', { type: 'touchMove', touchPoints: tp(p) });
   await cdp.send('Input.dispatchTouchEvent', { type: 'touchEnd', touchPoints: [] });
 }
 
@@ -173,7 +193,10 @@ async function waitFor(page, fn, arg, timeout, what) {
 }
 
 async function download(page, clickTestId, saveAs) {
-  const [dl] = await Promise.all([page.waitForEvent('download', { timeout: 20_000 }), page.click(`[data-testid="${clickTestId}"]`)]);
+  const [dl] = await Promise.all([
+    page.waitForEvent('download', { timeout: 20_000 }),
+    page.click(`[data-testid="${clickTestId}"]`),
+  ]);
   const file = path.join(artifacts, saveAs);
   await dl.saveAs(file);
   return { file, suggested: dl.suggestedFilename() };
@@ -190,13 +213,16 @@ function glbJson(bytes) {
 
 /** Pixel colour of the sketch canvas at a client point. */
 async function sketchPixel(page, x, y) {
-  return page.evaluate(([cx, cy]) => {
-    const canvas = document.querySelector('[data-testid="sketch-canvas"]');
-    const r = canvas.getBoundingClientRect();
-    const sx = Math.round(((cx - r.left) * canvas.width) / r.width);
-    const sy = Math.round(((cy - r.top) * canvas.height) / r.height);
-    return Array.from(canvas.getContext('2d').getImageData(sx, sy, 1, 1).data);
-  }, [x, y]);
+  return page.evaluate(
+    ([cx, cy]) => {
+      const canvas = document.querySelector('[data-testid="sketch-canvas"]');
+      const r = canvas.getBoundingClientRect();
+      const sx = Math.round(((cx - r.left) * canvas.width) / r.width);
+      const sy = Math.round(((cy - r.top) * canvas.height) / r.height);
+      return Array.from(canvas.getContext('2d').getImageData(sx, sy, 1, 1).data);
+    },
+    [x, y],
+  );
 }
 
 function hexRgb(hex) {
@@ -219,12 +245,34 @@ async function main() {
       if (m.type() === 'error' && !/Failed to load resource/.test(m.text())) pageErrors.push(`console: ${m.text()}`);
     });
     await page.goto(url);
-    if (!(await waitFor(page, () => window.__mannequin?.ready && window.__mannequin?.meshReady, null, 30_000, 'page ready with the mannequin mesh'))) return;
+    if (
+      !(await waitFor(
+        page,
+        () => window.__mannequin?.ready && window.__mannequin?.meshReady,
+        null,
+        30_000,
+        'page ready with the mannequin mesh',
+      ))
+    )
+      return;
 
-    for (const id of ['sketch-canvas', 'viewport', 'btn-undo', 'btn-redo', 'btn-clear', 'btn-eraser', 'btn-mirror', 'btn-reset', 'btn-export']) {
+    for (const id of [
+      'sketch-canvas',
+      'viewport',
+      'btn-undo',
+      'btn-redo',
+      'btn-clear',
+      'btn-eraser',
+      'btn-mirror',
+      'btn-reset',
+      'btn-export',
+    ]) {
       check(await page.isVisible(`[data-testid="${id}"]`), `${id} is visible at 1280x800`);
     }
-    check((await page.$eval('[data-testid="sketch-canvas"]', (c) => getComputedStyle(c).touchAction)) === 'none', 'the sketch canvas has touch-action: none');
+    check(
+      (await page.$eval('[data-testid="sketch-canvas"]', (c) => getComputedStyle(c).touchAction)) === 'none',
+      'the sketch canvas has touch-action: none',
+    );
 
     const tLeft = await hook(page, () => window.__mannequin.tPoseJointWorld('left_wrist'));
     const tRight = await hook(page, () => window.__mannequin.tPoseJointWorld('right_wrist'));
@@ -248,7 +296,8 @@ async function main() {
     const strokes = await strokesOnPaper();
     for (let i = 0; i < strokes.length; i++) {
       const stroke = (await strokesOnPaper())[i];
-      if (i < 3) await drawWithPen(page, stroke); // the head with a pen
+      if (i < 3)
+        await drawWithPen(page, stroke); // the head with a pen
       else await drawWithMouse(page, stroke);
       await sleep(i % 6 === 5 ? 400 : 40); // now and then a pause long enough to be read
     }
@@ -258,7 +307,9 @@ async function main() {
     // -- the mannequin takes the pose --
     await waitFor(
       page,
-      (n) => window.__mannequin.reading()?.parts.length === n && !document.querySelector('[data-testid="status"]').classList.contains('busy'),
+      (n) =>
+        window.__mannequin.reading()?.parts.length === n &&
+        !document.querySelector('[data-testid="status"]').classList.contains('busy'),
       strokes.length,
       30_000,
       'the whole sketch is read',
@@ -271,8 +322,16 @@ async function main() {
     check(known >= 0.7 * strokes.length, 'most strokes are read as a body part', `${known} of ${parts.length}`);
     check(parts[0] === 'head', 'the first stroke (the head ellipse) is read as the head', parts[0]);
     const armParts = parts.slice(6, 20);
-    check(armParts.includes('left_upper_arm') || armParts.includes('left_forearm'), "the raised arm's strokes are read as the left arm", armParts.join(' '));
-    check(Object.keys(reading?.joints ?? {}).length === 24, 'the overlay has all 24 joints', String(Object.keys(reading?.joints ?? {}).length));
+    check(
+      armParts.includes('left_upper_arm') || armParts.includes('left_forearm'),
+      "the raised arm's strokes are read as the left arm",
+      armParts.join(' '),
+    );
+    check(
+      Object.keys(reading?.joints ?? {}).length === 24,
+      'the overlay has all 24 joints',
+      String(Object.keys(reading?.joints ?? {}).length),
+    );
 
     // what a user sees: the head stroke drawn in the head colour
     const headColour = hexRgb('#8c564b');
@@ -289,22 +348,44 @@ async function main() {
     const right = await hook(page, () => window.__mannequin.jointWorld('right_wrist'));
     const headJoint = await hook(page, () => window.__mannequin.jointWorld('head'));
     const rightShoulder = await hook(page, () => window.__mannequin.jointWorld('right_shoulder'));
-    check(dist(left, tLeft) > 0.25 && dist(right, tRight) > 0.25, 'both wrists left their T-pose positions', `left ${fmt(left)}, right ${fmt(right)}`);
-    check(left[1] > headJoint[1], 'the raised (left) hand is above the head', `wrist y ${left[1].toFixed(2)}, head y ${headJoint[1].toFixed(2)}`);
-    check(right[1] < rightShoulder[1] - 0.2, 'the other hand hangs below the shoulder', `wrist y ${right[1].toFixed(2)}, shoulder y ${rightShoulder[1].toFixed(2)}`);
-    check(await hook(page, () => window.__mannequin.withinLimits(1e-6)), 'the interpreted pose is within the joint limits');
+    check(
+      dist(left, tLeft) > 0.25 && dist(right, tRight) > 0.25,
+      'both wrists left their T-pose positions',
+      `left ${fmt(left)}, right ${fmt(right)}`,
+    );
+    check(
+      left[1] > headJoint[1],
+      'the raised (left) hand is above the head',
+      `wrist y ${left[1].toFixed(2)}, head y ${headJoint[1].toFixed(2)}`,
+    );
+    check(
+      right[1] < rightShoulder[1] - 0.2,
+      'the other hand hangs below the shoulder',
+      `wrist y ${right[1].toFixed(2)}, shoulder y ${rightShoulder[1].toFixed(2)}`,
+    );
+    check(
+      await hook(page, () => window.__mannequin.withinLimits(1e-6)),
+      'the interpreted pose is within the joint limits',
+    );
     const low1 = await hook(page, () => window.__mannequin.lowestPoint());
     check(Math.abs(low1) < 3e-3, 'the posed mannequin stands on the floor', `lowest point ${low1.toFixed(4)} m`);
     const status = await page.textContent('[data-testid="status"]');
     check(/Read \d+ strokes/.test(status), 'the status line says the sketch was read', status.trim());
     await page.screenshot({ path: path.join(artifacts, '01-sketch-posed.png') });
-    if (args['readme-screenshot']) copyFileSync(path.join(artifacts, '01-sketch-posed.png'), path.resolve(args['readme-screenshot']));
+    if (args['readme-screenshot'])
+      copyFileSync(path.join(artifacts, '01-sketch-posed.png'), path.resolve(args['readme-screenshot']));
 
     // -- IK: drag the hanging hand out and up --
     const before = await hook(page, () => window.__mannequin.jointWorld('right_wrist'));
-    const anklesBefore = await hook(page, () => ['left_ankle', 'right_ankle'].map((j) => window.__mannequin.jointWorld(j)));
+    const anklesBefore = await hook(page, () =>
+      ['left_ankle', 'right_ankle'].map((j) => window.__mannequin.jointWorld(j)),
+    );
     const pins = await hook(page, () => window.__mannequin.pins());
-    check(pins.includes('left_ankle') && pins.includes('right_ankle'), 'the feet are pinned by default', pins.join(' '));
+    check(
+      pins.includes('left_ankle') && pins.includes('right_ankle'),
+      'the feet are pinned by default',
+      pins.join(' '),
+    );
     const h = await hook(page, () => window.__mannequin.handleScreen('right_wrist'));
     const target = [h[0] - 70, h[1] - 110];
     await page.mouse.move(h[0], h[1]);
@@ -320,24 +401,40 @@ async function main() {
     const onScreen = await hook(page, () => window.__mannequin.jointScreen('right_wrist'));
     const startGap = dist(h, target);
     const endGap = dist(onScreen, target);
-    check(endGap < 0.25 * startGap, 'the dragged hand follows the pointer', `${startGap.toFixed(0)} px -> ${endGap.toFixed(0)} px from the pointer`);
+    check(
+      endGap < 0.25 * startGap,
+      'the dragged hand follows the pointer',
+      `${startGap.toFixed(0)} px -> ${endGap.toFixed(0)} px from the pointer`,
+    );
     check(after[1] > before[1] + 0.1, 'the hand moved up', `${fmt(before)} -> ${fmt(after)}`);
     check(await hook(page, () => window.__mannequin.withinLimits(1e-6)), 'the dragged pose is within the joint limits');
-    const anklesAfter = await hook(page, () => ['left_ankle', 'right_ankle'].map((j) => window.__mannequin.jointWorld(j)));
+    const anklesAfter = await hook(page, () =>
+      ['left_ankle', 'right_ankle'].map((j) => window.__mannequin.jointWorld(j)),
+    );
     const ankleMove = Math.max(dist(anklesBefore[0], anklesAfter[0]), dist(anklesBefore[1], anklesAfter[1]));
     check(ankleMove < 2e-3, 'the pinned feet stay put', `moved ${(ankleMove * 1000).toFixed(2)} mm`);
-    check((await hook(page, () => window.__mannequin.history().label)) === 'move right_wrist', 'the drag is one undo step');
+    check(
+      (await hook(page, () => window.__mannequin.history().label)) === 'move right_wrist',
+      'the drag is one undo step',
+    );
     await page.screenshot({ path: path.join(artifacts, '02-ik-drag.png') });
 
     // -- undo / redo (buttons and keys) --
     await page.click('[data-testid="btn-undo"]');
     const undone = await hook(page, () => window.__mannequin.jointWorld('right_wrist'));
-    check(dist(undone, before) < 1e-4, 'undo puts the hand back', `${(dist(undone, before) * 1000).toFixed(2)} mm from where it was`);
+    check(
+      dist(undone, before) < 1e-4,
+      'undo puts the hand back',
+      `${(dist(undone, before) * 1000).toFixed(2)} mm from where it was`,
+    );
     await page.keyboard.press('Control+Shift+Z');
     const redone = await hook(page, () => window.__mannequin.jointWorld('right_wrist'));
     check(dist(redone, after) < 1e-4, 'Ctrl+Shift+Z redoes the drag');
     await page.keyboard.press('Control+Z');
-    check(dist(await hook(page, () => window.__mannequin.jointWorld('right_wrist')), before) < 1e-4, 'Ctrl+Z undoes it again');
+    check(
+      dist(await hook(page, () => window.__mannequin.jointWorld('right_wrist')), before) < 1e-4,
+      'Ctrl+Z undoes it again',
+    );
     await page.keyboard.press('Control+Y');
     check(dist(await hook(page, () => window.__mannequin.jointWorld('right_wrist')), after) < 1e-4, 'Ctrl+Y redoes it');
 
@@ -345,10 +442,16 @@ async function main() {
     const strokesNow = await hook(page, () => window.__mannequin.strokeCount());
     await page.click('[data-testid="btn-undo"]');
     await page.click('[data-testid="btn-undo"]');
-    check((await hook(page, () => window.__mannequin.strokeCount())) === strokesNow - 1, 'undo takes back the last stroke too');
+    check(
+      (await hook(page, () => window.__mannequin.strokeCount())) === strokesNow - 1,
+      'undo takes back the last stroke too',
+    );
     await page.click('[data-testid="btn-redo"]');
     await page.click('[data-testid="btn-redo"]');
-    check(dist(await hook(page, () => window.__mannequin.jointWorld('right_wrist')), after) < 1e-4, 'redo brings back stroke and drag');
+    check(
+      dist(await hook(page, () => window.__mannequin.jointWorld('right_wrist')), after) < 1e-4,
+      'redo brings back stroke and drag',
+    );
 
     // -- FK: click the raised forearm, the rotation rings appear on the elbow --
     const leftNowBeforeTurn = await hook(page, () => window.__mannequin.jointWorld('left_wrist'));
@@ -366,11 +469,19 @@ async function main() {
     const shoulder = await hook(page, () => window.__mannequin.jointScreen('left_shoulder'));
     const upper = [0.5 * (shoulder[0] + elbow[0]), 0.5 * (shoulder[1] + elbow[1])];
     await page.mouse.click(upper[0], upper[1]);
-    check((await hook(page, () => window.__mannequin.selectedJoint())) === 'left_shoulder', 'clicking the upper arm selects the shoulder');
+    check(
+      (await hook(page, () => window.__mannequin.selectedJoint())) === 'left_shoulder',
+      'clicking the upper arm selects the shoulder',
+    );
     const centre = await hook(page, () => window.__mannequin.jointScreen('left_shoulder'));
     let ring = null;
     for (let r = 10; r < 260 && !ring; r += 3) {
-      for (const [dx, dy] of [[0, 1], [1, 0], [-1, 0], [0, -1]]) {
+      for (const [dx, dy] of [
+        [0, 1],
+        [1, 0],
+        [-1, 0],
+        [0, -1],
+      ]) {
         const p = [centre[0] + dx * r, centre[1] + dy * r];
         await page.mouse.move(p[0], p[1]);
         if ((await hook(page, () => window.__mannequin.gizmoAxis())) === 'E') {
@@ -390,14 +501,25 @@ async function main() {
       }
       await page.mouse.up();
       const poseAfter = await hook(page, () => window.__mannequin.pose());
-      const turned = Math.max(...[0, 1, 2].map((k) => Math.abs(poseAfter.body_pose[3 * 15 + k] - poseBefore.body_pose[3 * 15 + k])));
+      const turned = Math.max(
+        ...[0, 1, 2].map((k) => Math.abs(poseAfter.body_pose[3 * 15 + k] - poseBefore.body_pose[3 * 15 + k])),
+      );
       check(turned > 0.05, 'dragging the ring turns the shoulder', `axis-angle change ${turned.toFixed(2)} rad`);
-      check(await hook(page, () => window.__mannequin.withinLimits(1e-6)), 'the turned pose is clamped to the joint limits');
+      check(
+        await hook(page, () => window.__mannequin.withinLimits(1e-6)),
+        'the turned pose is clamped to the joint limits',
+      );
       check((await hook(page, () => window.__mannequin.history().label)) === 'turn', 'the turn is one undo step');
-      check(await hook(page, () => Math.abs(window.__mannequin.lowestPoint()) < 3e-3), 'the mannequin still stands on the floor after the turn');
+      check(
+        await hook(page, () => Math.abs(window.__mannequin.lowestPoint()) < 3e-3),
+        'the mannequin still stands on the floor after the turn',
+      );
       await page.screenshot({ path: path.join(artifacts, '03-fk-gizmo.png') });
       await page.click('[data-testid="btn-undo"]');
-      check(dist(await hook(page, () => window.__mannequin.jointWorld('left_wrist')), leftNowBeforeTurn) < 1e-4, 'undo takes the turn back');
+      check(
+        dist(await hook(page, () => window.__mannequin.jointWorld('left_wrist')), leftNowBeforeTurn) < 1e-4,
+        'undo takes the turn back',
+      );
     }
     await page.keyboard.press('Escape');
 
@@ -417,10 +539,19 @@ async function main() {
     // -- T-pose reset and back --
     const tLeftNow = await hook(page, () => window.__mannequin.tPoseJointWorld('left_wrist'));
     await page.click('[data-testid="btn-reset"]');
-    check(dist(await hook(page, () => window.__mannequin.jointWorld('left_wrist')), tLeftNow) < 1e-4, 'T-pose resets the mannequin');
-    check(await hook(page, () => Math.abs(window.__mannequin.lowestPoint()) < 2e-3), 'the reset mannequin stands on the floor');
+    check(
+      dist(await hook(page, () => window.__mannequin.jointWorld('left_wrist')), tLeftNow) < 1e-4,
+      'T-pose resets the mannequin',
+    );
+    check(
+      await hook(page, () => Math.abs(window.__mannequin.lowestPoint()) < 2e-3),
+      'the reset mannequin stands on the floor',
+    );
     await page.click('[data-testid="btn-undo"]');
-    check(dist(await hook(page, () => window.__mannequin.jointWorld('right_wrist')), after) < 1e-4, 'undo brings the pose back after the reset');
+    check(
+      dist(await hook(page, () => window.__mannequin.jointWorld('right_wrist')), after) < 1e-4,
+      'undo brings the pose back after the reset',
+    );
 
     // -- exports --
     await openExportMenu(page);
@@ -428,13 +559,25 @@ async function main() {
     const glbBytes = readFileSync(glb.file);
     const report = await validator.validateBytes(new Uint8Array(glbBytes), { uri: 'mannequin.glb', maxIssues: 50 });
     const errors = report.issues.messages.filter((m) => m.severity === 0).map((m) => `${m.code} ${m.pointer ?? ''}`);
-    check(report.issues.numErrors === 0, 'the exported GLB passes the glTF validator', `${report.issues.numErrors} errors, ${report.issues.numWarnings} warnings ${errors.slice(0, 3).join('; ')}`);
+    check(
+      report.issues.numErrors === 0,
+      'the exported GLB passes the glTF validator',
+      `${report.issues.numErrors} errors, ${report.issues.numWarnings} warnings ${errors.slice(0, 3).join('; ')}`,
+    );
     const gltf = glbJson(glbBytes);
     const node = (name) => gltf.nodes.find((n) => n.name === name);
     const pelvisNode = node('pelvis');
     const shoulderNode = node('left_shoulder');
-    check(!!pelvisNode && pelvisNode.translation[1] > 0.5, 'the GLB stands the mannequin on the floor', pelvisNode && fmt(pelvisNode.translation));
-    check(!!shoulderNode && Math.abs(shoulderNode.rotation?.[3] ?? 1) < 0.95, "the GLB's left shoulder is turned (the raised arm)", shoulderNode && fmt(shoulderNode.rotation ?? [0, 0, 0, 1]));
+    check(
+      !!pelvisNode && pelvisNode.translation[1] > 0.5,
+      'the GLB stands the mannequin on the floor',
+      pelvisNode && fmt(pelvisNode.translation),
+    );
+    check(
+      !!shoulderNode && Math.abs(shoulderNode.rotation?.[3] ?? 1) < 0.95,
+      "the GLB's left shoulder is turned (the raised arm)",
+      shoulderNode && fmt(shoulderNode.rotation ?? [0, 0, 0, 1]),
+    );
     writeFileSync(path.join(artifacts, 'gltf-validator.json'), JSON.stringify(report, null, 1));
 
     await openExportMenu(page);
@@ -447,33 +590,59 @@ async function main() {
     const poseJson = JSON.parse(readFileSync(poseFile.file, 'utf8'));
     const pagePose = await hook(page, () => window.__mannequin.pose());
     const maxDiff = Math.max(...poseJson.body_pose.map((v, i) => Math.abs(v - pagePose.body_pose[i])));
-    check(poseJson.format === 'mannequin-pose/1' && maxDiff < 1e-6, "the pose JSON export holds the page's pose", `max difference ${maxDiff.toExponential(1)}`);
+    check(
+      poseJson.format === 'mannequin-pose/1' && maxDiff < 1e-6,
+      "the pose JSON export holds the page's pose",
+      `max difference ${maxDiff.toExponential(1)}`,
+    );
 
     await openExportMenu(page);
     const png = await download(page, 'btn-export-png', 'viewport.png');
     const pngBytes = readFileSync(png.file);
-    check(pngBytes.subarray(1, 4).toString() === 'PNG' && pngBytes.length > 10_000, 'the PNG export is a picture of the view', `${pngBytes.length} bytes`);
+    check(
+      pngBytes.subarray(1, 4).toString() === 'PNG' && pngBytes.length > 10_000,
+      'the PNG export is a picture of the view',
+      `${pngBytes.length} bytes`,
+    );
 
     await openExportMenu(page);
     const svg = await download(page, 'btn-export-svg', 'sketch.svg');
     const svgText = readFileSync(svg.file, 'utf8');
     const paths = (svgText.match(/<path /g) ?? []).length;
-    check(paths === strokes.length && svgText.includes('data-part="head"') && svgText.includes('data-pressure='), 'the SVG export has every stroke with its part and pen pressure', `${paths} paths`);
+    check(
+      paths === strokes.length && svgText.includes('data-part="head"') && svgText.includes('data-pressure='),
+      'the SVG export has every stroke with its part and pen pressure',
+      `${paths} paths`,
+    );
 
     // -- session: save, reload (localStorage), clear, open --
     const sessionDl = await download(page, 'btn-save', 'session.json');
     const session = JSON.parse(readFileSync(sessionDl.file, 'utf8'));
-    check(session.format === 'mannequin-session/1' && session.sketch.strokes.length === strokes.length, 'the saved session holds the sketch', `${session.sketch.strokes.length} strokes`);
+    check(
+      session.format === 'mannequin-session/1' && session.sketch.strokes.length === strokes.length,
+      'the saved session holds the sketch',
+      `${session.sketch.strokes.length} strokes`,
+    );
     await sleep(500); // the page saves its session to localStorage shortly after each change
     await page.reload();
     await waitFor(page, () => window.__mannequin?.ready, null, 20_000, 'the page is ready after a reload');
     const reloaded = await hook(page, () => window.__mannequin.jointWorld('right_wrist'));
     const reloadedStrokes = await hook(page, () => window.__mannequin.strokeCount());
-    check(reloadedStrokes === strokes.length && dist(reloaded, after) < 1e-4, 'the session survives a reload', `${reloadedStrokes} strokes, wrist ${fmt(reloaded)}, was ${fmt(after)}`);
+    check(
+      reloadedStrokes === strokes.length && dist(reloaded, after) < 1e-4,
+      'the session survives a reload',
+      `${reloadedStrokes} strokes, wrist ${fmt(reloaded)}, was ${fmt(after)}`,
+    );
     await page.click('[data-testid="btn-clear"]');
     check((await hook(page, () => window.__mannequin.strokeCount())) === 0, 'clear empties the sketch');
     await page.setInputFiles('[data-testid="input-session"]', sessionDl.file);
-    await waitFor(page, (n) => window.__mannequin.strokeCount() === n, strokes.length, 5000, 'opening the session file brings the sketch back');
+    await waitFor(
+      page,
+      (n) => window.__mannequin.strokeCount() === n,
+      strokes.length,
+      5000,
+      'opening the session file brings the sketch back',
+    );
     const opened = await hook(page, () => window.__mannequin.jointWorld('right_wrist'));
     check(dist(opened, after) < 1e-4, 'opening the session file brings back the pose', fmt(opened));
 
@@ -489,23 +658,51 @@ async function main() {
     const altFile = path.join(artifacts, 'session-with-alternatives.json');
     writeFileSync(altFile, JSON.stringify(altSession));
     await page.setInputFiles('[data-testid="input-session"]', altFile);
-    await waitFor(page, () => !document.querySelector('[data-testid="alternatives"]').hidden, null, 5000, 'the depth chooser shows when there are other readings');
-    const altButtons = await page.$$eval('[data-testid="alternatives-list"] button', (bs) => bs.map((b) => b.textContent));
-    check(altButtons.length === 2 && /toward the viewer/.test(altButtons[1]), 'the chooser lists each reading', altButtons.join(' | '));
+    await waitFor(
+      page,
+      () => !document.querySelector('[data-testid="alternatives"]').hidden,
+      null,
+      5000,
+      'the depth chooser shows when there are other readings',
+    );
+    const altButtons = await page.$$eval('[data-testid="alternatives-list"] button', (bs) =>
+      bs.map((b) => b.textContent),
+    );
+    check(
+      altButtons.length === 2 && /toward the viewer/.test(altButtons[1]),
+      'the chooser lists each reading',
+      altButtons.join(' | '),
+    );
     const wristAsRead = await hook(page, () => window.__mannequin.jointWorld('left_wrist'));
     await page.click('[data-testid="alternative-1"]');
     const wristAlt = await hook(page, () => window.__mannequin.jointWorld('left_wrist'));
-    check(dist(wristAlt, wristAsRead) > 0.05, 'choosing the other reading changes the pose', `${fmt(wristAsRead)} -> ${fmt(wristAlt)}`);
-    check((await page.getAttribute('[data-testid="alternative-1"]', 'aria-pressed')) === 'true', 'the chosen reading is marked');
+    check(
+      dist(wristAlt, wristAsRead) > 0.05,
+      'choosing the other reading changes the pose',
+      `${fmt(wristAsRead)} -> ${fmt(wristAlt)}`,
+    );
+    check(
+      (await page.getAttribute('[data-testid="alternative-1"]', 'aria-pressed')) === 'true',
+      'the chosen reading is marked',
+    );
     await page.click('[data-testid="btn-undo"]');
-    check(dist(await hook(page, () => window.__mannequin.jointWorld('left_wrist')), wristAsRead) < 1e-4, 'undo goes back to the first reading');
+    check(
+      dist(await hook(page, () => window.__mannequin.jointWorld('left_wrist')), wristAsRead) < 1e-4,
+      'undo goes back to the first reading',
+    );
 
     // -- a reference image under the sketch --
     await page.setInputFiles('[data-testid="input-reference"]', png.file);
-    await waitFor(page, () => {
-      const img = document.querySelector('[data-testid="reference-image"]');
-      return !img.hidden && img.complete && img.naturalWidth > 0;
-    }, null, 5000, 'a reference image shows under the sketch');
+    await waitFor(
+      page,
+      () => {
+        const img = document.querySelector('[data-testid="reference-image"]');
+        return !img.hidden && img.complete && img.naturalWidth > 0;
+      },
+      null,
+      5000,
+      'a reference image shows under the sketch',
+    );
     await page.fill('[data-testid="reference-opacity"]', '0.7');
     const opacity = await page.$eval('[data-testid="reference-image"]', (img) => getComputedStyle(img).opacity);
     check(Math.abs(Number(opacity) - 0.7) < 0.01, 'the opacity slider sets how strongly it shows', opacity);
@@ -526,18 +723,35 @@ async function main() {
     // rub across the bottom of the last foot, away from the shin's lines
     const lastStroke = strokes[strokes.length - 1];
     const bottom = lastStroke.reduce((best, p) => (p[1] > best[1] ? p : best), lastStroke[0]);
-    await drawWithMouse(page, [[bottom[0] - 6, bottom[1] + 8], [bottom[0], bottom[1] + 1], [bottom[0] + 6, bottom[1] + 8]]);
+    await drawWithMouse(page, [
+      [bottom[0] - 6, bottom[1] + 8],
+      [bottom[0], bottom[1] + 1],
+      [bottom[0] + 6, bottom[1] + 8],
+    ]);
     const erased = await hook(page, () => window.__mannequin.strokeCount());
-    check(erased === strokes.length - 1, 'the eraser removes the stroke it touches', `${erased} strokes left of ${strokes.length}`);
+    check(
+      erased === strokes.length - 1,
+      'the eraser removes the stroke it touches',
+      `${erased} strokes left of ${strokes.length}`,
+    );
     await page.keyboard.press('Control+Z');
-    check((await hook(page, () => window.__mannequin.strokeCount())) === strokes.length, 'undo brings the erased stroke back');
+    check(
+      (await hook(page, () => window.__mannequin.strokeCount())) === strokes.length,
+      'undo brings the erased stroke back',
+    );
     await page.click('[data-testid="btn-pen"]');
 
     // -- the server goes away --
     if (!args.url) {
       check(!(await page.isVisible('[data-testid="server-banner"]')), 'no server banner while the server runs');
       await stopServer();
-      const banner = await waitFor(page, () => !document.querySelector('[data-testid="server-banner"]').hidden, null, 15_000, 'the banner appears when the server stops');
+      const banner = await waitFor(
+        page,
+        () => !document.querySelector('[data-testid="server-banner"]').hidden,
+        null,
+        15_000,
+        'the banner appears when the server stops',
+      );
       if (banner) {
         const text = await page.textContent('[data-testid="server-banner"]');
         check(/cannot be reached/.test(text), 'the banner says the server cannot be reached', text.trim().slice(0, 60));
@@ -545,18 +759,42 @@ async function main() {
         // drawing still works offline
         await page.click('[data-testid="btn-pen"]');
         const now = await page.$eval('[data-testid="paper"]', (el) => el.getBoundingClientRect().toJSON());
-        await drawWithMouse(page, [[now.left + 20, now.top + 20], [now.left + 60, now.top + 30], [now.left + 90, now.top + 25]]);
-        check((await hook(page, () => window.__mannequin.strokeCount())) === strokes.length + 1, 'drawing works while the server is down');
+        await drawWithMouse(page, [
+          [now.left + 20, now.top + 20],
+          [now.left + 60, now.top + 30],
+          [now.left + 90, now.top + 25],
+        ]);
+        check(
+          (await hook(page, () => window.__mannequin.strokeCount())) === strokes.length + 1,
+          'drawing works while the server is down',
+        );
         await startServer(port);
         await page.click('[data-testid="btn-retry"]');
-        await waitFor(page, () => document.querySelector('[data-testid="server-banner"]').hidden, null, 15_000, 'the banner goes when the server is back (retry)');
-        await waitFor(page, (n) => window.__mannequin.reading()?.parts.length === n, strokes.length + 1, 30_000, 'the pending sketch is read once the server is back');
+        await waitFor(
+          page,
+          () => document.querySelector('[data-testid="server-banner"]').hidden,
+          null,
+          15_000,
+          'the banner goes when the server is back (retry)',
+        );
+        await waitFor(
+          page,
+          (n) => window.__mannequin.reading()?.parts.length === n,
+          strokes.length + 1,
+          30_000,
+          'the pending sketch is read once the server is back',
+        );
       }
     }
     await context.close();
 
     // -- a tablet held upright, touch input --
-    const tablet = await browser.newContext({ viewport: { width: 800, height: 1280 }, hasTouch: true, isMobile: false, deviceScaleFactor: 1 });
+    const tablet = await browser.newContext({
+      viewport: { width: 800, height: 1280 },
+      hasTouch: true,
+      isMobile: false,
+      deviceScaleFactor: 1,
+    });
     const tpage = await tablet.newPage();
     tpage.on('pageerror', (e) => pageErrors.push(e.message));
     await tpage.goto(url);
@@ -568,17 +806,39 @@ async function main() {
       }),
     );
     const fits = boxes.every((b) => b.right <= 800 + 0.5 && b.bottom <= 1280 + 0.5 && b.w > 0);
-    check(fits, 'everything fits on an 800x1280 tablet', boxes.map((b) => `${b.id} ${b.w.toFixed(0)}x${b.h.toFixed(0)}`).join(', '));
-    check(boxes[0].w >= 400 && boxes[0].h >= 400 && boxes[1].w >= 400 && boxes[1].h >= 400, 'sketch and 3D view are both large on the tablet');
+    check(
+      fits,
+      'everything fits on an 800x1280 tablet',
+      boxes.map((b) => `${b.id} ${b.w.toFixed(0)}x${b.h.toFixed(0)}`).join(', '),
+    );
+    check(
+      boxes[0].w >= 400 && boxes[0].h >= 400 && boxes[1].w >= 400 && boxes[1].h >= 400,
+      'sketch and 3D view are both large on the tablet',
+    );
     const tpaper = await tpage.$eval('[data-testid="paper"]', (el) => {
       const r = el.getBoundingClientRect();
       return { x: r.left, y: r.top, width: r.width, height: r.height };
     });
     const cdp = await tablet.newCDPSession(tpage);
-    const tStrokes = figureStrokes({ x: tpaper.x + 30, y: tpaper.y + 30, width: tpaper.width - 60, height: tpaper.height - 60 });
+    const tStrokes = figureStrokes({
+      x: tpaper.x + 30,
+      y: tpaper.y + 30,
+      width: tpaper.width - 60,
+      height: tpaper.height - 60,
+    });
     for (const s of tStrokes.slice(0, 4)) await drawWithTouch(cdp, s);
-    check((await hook(tpage, () => window.__mannequin.strokeCount())) === 4, 'a finger draws on the tablet', `${await hook(tpage, () => window.__mannequin.strokeCount())} strokes`);
-    await waitFor(tpage, () => window.__mannequin.reading()?.parts.length === 4, null, 30_000, 'the touch sketch is read');
+    check(
+      (await hook(tpage, () => window.__mannequin.strokeCount())) === 4,
+      'a finger draws on the tablet',
+      `${await hook(tpage, () => window.__mannequin.strokeCount())} strokes`,
+    );
+    await waitFor(
+      tpage,
+      () => window.__mannequin.reading()?.parts.length === 4,
+      null,
+      30_000,
+      'the touch sketch is read',
+    );
     await tpage.screenshot({ path: path.join(artifacts, '06-tablet-portrait.png') });
     await tablet.close();
   } finally {

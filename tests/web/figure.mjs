@@ -71,8 +71,18 @@ export function figureStrokesRaw() {
   // neck
   s.push(...cylinder(J.neck, [300, 166], 11, 12));
   // upper torso (chest) and lower torso (hips), each an outline
-  s.push([...line([246, 168], [270, 258]), ...line([270, 258], [330, 258]), ...line([330, 258], [354, 168]), ...line([354, 168], [246, 168])]);
-  s.push([...line([272, 266], [262, 334]), ...line([262, 334], [338, 334]), ...line([338, 334], [328, 266]), ...line([328, 266], [272, 266])]);
+  s.push([
+    ...line([246, 168], [270, 258]),
+    ...line([270, 258], [330, 258]),
+    ...line([330, 258], [354, 168]),
+    ...line([354, 168], [246, 168]),
+  ]);
+  s.push([
+    ...line([272, 266], [262, 334]),
+    ...line([262, 334], [338, 334]),
+    ...line([338, 334], [328, 266]),
+    ...line([328, 266], [272, 266]),
+  ]);
   // arms: upper arm, elbow circle, forearm, wrist circle, hand
   for (const [sh, el, wr] of [
     [J.l_shoulder, J.l_elbow, J.l_wrist],

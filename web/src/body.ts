@@ -4,10 +4,30 @@
 // overlay and the session code run before it has loaded.)
 
 export const JOINT_NAMES = [
-  "pelvis", "left_hip", "right_hip", "spine1", "left_knee", "right_knee",
-  "spine2", "left_ankle", "right_ankle", "spine3", "left_foot", "right_foot",
-  "neck", "left_collar", "right_collar", "head", "left_shoulder", "right_shoulder",
-  "left_elbow", "right_elbow", "left_wrist", "right_wrist", "left_hand", "right_hand",
+  "pelvis",
+  "left_hip",
+  "right_hip",
+  "spine1",
+  "left_knee",
+  "right_knee",
+  "spine2",
+  "left_ankle",
+  "right_ankle",
+  "spine3",
+  "left_foot",
+  "right_foot",
+  "neck",
+  "left_collar",
+  "right_collar",
+  "head",
+  "left_shoulder",
+  "right_shoulder",
+  "left_elbow",
+  "right_elbow",
+  "left_wrist",
+  "right_wrist",
+  "left_hand",
+  "right_hand",
 ] as const;
 export type JointName = (typeof JOINT_NAMES)[number];
 

@@ -43,7 +43,10 @@ export function dragChain(joint: string, wholeBody: boolean): { freeJoints: stri
   if (wholeBody || joint === "pelvis") return { freeJoints: all, freeTranslation: true };
   const side = joint.startsWith("left_") ? "left" : joint.startsWith("right_") ? "right" : null;
   if (side && joint.endsWith("_wrist")) {
-    return { freeJoints: [`${side}_collar`, `${side}_shoulder`, `${side}_elbow`, `${side}_wrist`], freeTranslation: false };
+    return {
+      freeJoints: [`${side}_collar`, `${side}_shoulder`, `${side}_elbow`, `${side}_wrist`],
+      freeTranslation: false,
+    };
   }
   if (side && joint.endsWith("_ankle")) {
     return { freeJoints: [`${side}_hip`, `${side}_knee`, `${side}_ankle`], freeTranslation: false };

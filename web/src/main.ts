@@ -15,7 +15,16 @@ import {
   type SessionData,
 } from "./session";
 import { SketchCanvas, type Tool } from "./sketch";
-import { History, newSnapshotId, tPose, type AlternativePose, type PoseState, type Snapshot, type Stroke, type Vec3 } from "./state";
+import {
+  History,
+  newSnapshotId,
+  tPose,
+  type AlternativePose,
+  type PoseState,
+  type Snapshot,
+  type Stroke,
+  type Vec3,
+} from "./state";
 import { byTestId, download, readFile, toast, typingInto } from "./ui";
 import { Viewer, type ViewName, type ViewerPose } from "./viewer";
 
@@ -119,10 +128,15 @@ class App {
       this.setStatus(`The kinematics module could not load: ${(error as Error).message}`, "error");
       throw error;
     }
-    this.sketch = new SketchCanvas(byTestId("sketch-area"), byTestId<HTMLCanvasElement>("sketch-canvas"), byTestId("paper"), {
-      onStroke: (stroke) => this.addStroke(stroke),
-      onErase: (ids) => this.eraseStrokes(ids),
-    });
+    this.sketch = new SketchCanvas(
+      byTestId("sketch-area"),
+      byTestId<HTMLCanvasElement>("sketch-canvas"),
+      byTestId("paper"),
+      {
+        onStroke: (stroke) => this.addStroke(stroke),
+        onErase: (ids) => this.eraseStrokes(ids),
+      },
+    );
     this.viewer = new Viewer(byTestId("viewport"), {
       onHandleDragStart: (joint) => this.beginHandleDrag(joint),
       onHandleDrag: (joint, goal) => this.handleDrag(joint, goal),
@@ -392,7 +406,10 @@ class App {
         score.textContent = ` ${Math.round(alt.score * 100)}%`;
         b.append(score);
       }
-      b.title = i === 0 ? "The pose as the interpreter read it" : `Another depth reading (plausibility ${Math.round(alt.score * 100)}%)`;
+      b.title =
+        i === 0
+          ? "The pose as the interpreter read it"
+          : `Another depth reading (plausibility ${Math.round(alt.score * 100)}%)`;
       b.addEventListener("click", () => this.chooseAlternative(i));
       list.append(b);
     });
@@ -456,7 +473,12 @@ class App {
   private mirror(): void {
     this.model.apply(this.history.current.pose);
     this.model.mirror();
-    this.history.push({ label: "mirror", pose: this.ground(this.model.read(), true), alternativeIndex: -1, needsReading: false });
+    this.history.push({
+      label: "mirror",
+      pose: this.ground(this.model.read(), true),
+      alternativeIndex: -1,
+      needsReading: false,
+    });
     this.show();
     this.viewer.refit();
   }
@@ -528,7 +550,10 @@ class App {
 
   private pollHealth(): void {
     clearTimeout(this.healthTimer);
-    this.healthTimer = window.setTimeout(() => void this.checkHealth(), this.online ? HEALTH_ONLINE_MS : HEALTH_OFFLINE_MS);
+    this.healthTimer = window.setTimeout(
+      () => void this.checkHealth(),
+      this.online ? HEALTH_ONLINE_MS : HEALTH_OFFLINE_MS,
+    );
   }
 
   private async checkHealth(): Promise<boolean> {
@@ -786,7 +811,10 @@ class App {
       refInput.value = "";
       if (!file) return;
       try {
-        this.setReference({ image: await readFile(file, "dataURL"), opacity: Number(byTestId<HTMLInputElement>("reference-opacity").value) });
+        this.setReference({
+          image: await readFile(file, "dataURL"),
+          opacity: Number(byTestId<HTMLInputElement>("reference-opacity").value),
+        });
       } catch (error) {
         toast(`The image could not be read: ${(error as Error).message}`, "error");
       }

@@ -183,14 +183,26 @@ export function sessionFromJson(json: unknown, nextStrokeId: () => number): Sess
       }))
     : [];
   // -1: the pose was edited after choosing a reading
-  const alternativeIndex = Number.isInteger(j.alternative) ? Math.min(Math.max(-1, j.alternative as number), alternatives.length - 1) : -1;
-  const pins = Array.isArray(j.pins) ? (j.pins as unknown[]).map(String).filter((p) => (JOINT_NAMES as readonly string[]).includes(p)) : [];
+  const alternativeIndex = Number.isInteger(j.alternative)
+    ? Math.min(Math.max(-1, j.alternative as number), alternatives.length - 1)
+    : -1;
+  const pins = Array.isArray(j.pins)
+    ? (j.pins as unknown[]).map(String).filter((p) => (JOINT_NAMES as readonly string[]).includes(p))
+    : [];
   const ref = j.reference as Record<string, unknown> | null;
   const reference =
     ref && typeof ref.image === "string" && ref.image.startsWith("data:image/")
       ? { image: ref.image, opacity: Number.isFinite(Number(ref.opacity)) ? Number(ref.opacity) : 0.4 }
       : null;
-  return { sketch: { width: sk.width, height: sk.height, strokes }, pose, reading, alternatives, alternativeIndex, pins, reference };
+  return {
+    sketch: { width: sk.width, height: sk.height, strokes },
+    pose,
+    reading,
+    alternatives,
+    alternativeIndex,
+    pins,
+    reference,
+  };
 }
 
 function round6(v: number): number {

@@ -85,7 +85,10 @@ export class SketchCanvas {
   /** The size a new, empty paper gets: the canvas area in CSS pixels. */
   areaSize(): { width: number; height: number } {
     const r = this.area.getBoundingClientRect();
-    return { width: Math.max(200, Math.round(r.width - 2 * PAD)), height: Math.max(200, Math.round(r.height - 2 * PAD)) };
+    return {
+      width: Math.max(200, Math.round(r.width - 2 * PAD)),
+      height: Math.max(200, Math.round(r.height - 2 * PAD)),
+    };
   }
 
   setTool(tool: Tool): void {
@@ -188,7 +191,14 @@ export class SketchCanvas {
       this.erase = { pointerId: e.pointerId, ids: new Set(), last: null };
       this.eraseAlong(p);
     } else {
-      this.live = { pointerId: e.pointerId, pointerType: e.pointerType, points: [], pressure: [], t: [], t0: e.timeStamp };
+      this.live = {
+        pointerId: e.pointerId,
+        pointerType: e.pointerType,
+        points: [],
+        pressure: [],
+        t: [],
+        t0: e.timeStamp,
+      };
       this.addPoint(p, e);
     }
     this.requestDraw();

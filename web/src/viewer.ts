@@ -306,7 +306,8 @@ export class Viewer {
   }
 
   private updateStick(pose: ViewerPose): void {
-    const p = (j: number) => new THREE.Vector3(pose.positions[3 * j], pose.positions[3 * j + 1], pose.positions[3 * j + 2]);
+    const p = (j: number) =>
+      new THREE.Vector3(pose.positions[3 * j], pose.positions[3 * j + 1], pose.positions[3 * j + 2]);
     const up = new THREE.Vector3(0, 1, 0);
     for (let j = 0; j < JOINT_COUNT; j++) {
       const { bone, ball } = this.stickParts[j];
@@ -363,7 +364,9 @@ export class Viewer {
     for (const [joint, mesh] of this.handles) {
       const material = mesh.material as THREE.MeshBasicMaterial;
       const active = this.drag?.joint === joint || this.hoverHandle === joint;
-      material.color.setHex(active ? HANDLE_COLOURS.active : this.pins.has(joint) ? HANDLE_COLOURS.pinned : HANDLE_COLOURS.free);
+      material.color.setHex(
+        active ? HANDLE_COLOURS.active : this.pins.has(joint) ? HANDLE_COLOURS.pinned : HANDLE_COLOURS.free,
+      );
       mesh.scale.setScalar(active ? 1.25 : 1);
     }
     this.requestRender();
@@ -450,8 +453,16 @@ export class Viewer {
     let bestD = 14;
     for (let j = 1; j < JOINT_COUNT; j++) {
       const parent = JOINT_PARENTS[j];
-      const a = this.toClient([this.pose.positions[3 * parent], this.pose.positions[3 * parent + 1], this.pose.positions[3 * parent + 2]]);
-      const b = this.toClient([this.pose.positions[3 * j], this.pose.positions[3 * j + 1], this.pose.positions[3 * j + 2]]);
+      const a = this.toClient([
+        this.pose.positions[3 * parent],
+        this.pose.positions[3 * parent + 1],
+        this.pose.positions[3 * parent + 2],
+      ]);
+      const b = this.toClient([
+        this.pose.positions[3 * j],
+        this.pose.positions[3 * j + 1],
+        this.pose.positions[3 * j + 2],
+      ]);
       const dx = b[0] - a[0];
       const dy = b[1] - a[1];
       const t = Math.max(0, Math.min(1, ((clientX - a[0]) * dx + (clientY - a[1]) * dy) / (dx * dx + dy * dy || 1)));
