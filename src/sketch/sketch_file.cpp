@@ -30,6 +30,10 @@ Sketch readSketchText(std::string_view text, std::string_view source) {
   const std::span<const std::byte> bytes(reinterpret_cast<const std::byte*>(text.data()),
                                          text.size());
   if (looksLikePng(bytes)) return tracePng(bytes, TraceOptions{}, source);
+  if (text.starts_with("\xFF\xD8\xFF")) {
+    throw InputError(std::string(source) +
+                     ": a JPEG image: only PNG images are traced (save or convert it as PNG)");
+  }
   std::size_t i = text.starts_with("\xEF\xBB\xBF") ? 3 : 0;
   while (i < text.size() && std::isspace(static_cast<unsigned char>(text[i]))) ++i;
   if (i < text.size() && text[i] == '<') {

@@ -14,10 +14,10 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <map>
 #include <numbers>
 #include <random>
 #include <sstream>
+#include <unordered_map>
 
 #include "mannequin/core/error.h"
 #include "mannequin/sketch/sketch_file.h"
@@ -355,9 +355,10 @@ std::vector<Eigen::Vector2d> samples(const Sketch& sketch, double step = 1.0) {
 // uniform grid of `to`'s points.
 std::vector<double> nearestDistances(const std::vector<Eigen::Vector2d>& from,
                                      const std::vector<Eigen::Vector2d>& to, double cell = 8) {
-  std::map<std::pair<int, int>, std::vector<int>> grid;
+  auto key = [](int x, int y) { return (std::int64_t(x) << 32) ^ std::uint32_t(y); };
+  std::unordered_map<std::int64_t, std::vector<int>> grid;
   for (int i = 0; i < int(to.size()); ++i) {
-    grid[{int(std::floor(to[i].x() / cell)), int(std::floor(to[i].y() / cell))}].push_back(i);
+    grid[key(int(std::floor(to[i].x() / cell)), int(std::floor(to[i].y() / cell)))].push_back(i);
   }
   std::vector<double> out;
   for (const Eigen::Vector2d& p : from) {
@@ -367,7 +368,7 @@ std::vector<double> nearestDistances(const std::vector<Eigen::Vector2d>& from,
       for (int dy = -r; dy <= r; ++dy)
         for (int dx = -r; dx <= r; ++dx) {
           if (std::max(std::abs(dx), std::abs(dy)) != r) continue;
-          auto it = grid.find({cx + dx, cy + dy});
+          auto it = grid.find(key(cx + dx, cy + dy));
           if (it == grid.end()) continue;
           for (int i : it->second) best = std::min(best, (to[i] - p).norm());
         }
@@ -543,7 +544,9 @@ TEST(Trace, TJunctionKeepsTheBarWholeAndTheCircleClosed) {
   s.strokes.push_back(polyline({{200, 200}, {200, 360}}));  // stem
   s.strokes.push_back(ellipse({200, 120}, 50, 50, 0));      // head on a neck
   s.strokes.push_back(polyline({{200, 170}, {200, 200}}));  // the neck
-  const Sketch traced = tracePng(renderPng(s, {}), {}, "t.png");
+  const Bytes png = renderPng(s, {});
+  const Sketch traced = tracePng(png, {}, "t.png");
+  dumpOverlay("t_junction", png, traced);
   // The bar and the circle come back whole; stem and neck end at them.
   int long_strokes = 0, closed = 0;
   for (const Stroke& t : traced.strokes) {
@@ -561,7 +564,9 @@ TEST(Trace, ACylinderOutlineGoesOnRoundItsCaps) {
   Sketch s;
   s.width = s.height = 400;
   cylinder(s, {100, 120}, {300, 280}, 40);
-  const Sketch traced = tracePng(renderPng(s, {}), {}, "cylinder.png");
+  const Bytes png = renderPng(s, {});
+  const Sketch traced = tracePng(png, {}, "cylinder.png");
+  dumpOverlay("cylinder", png, traced);
   // Silhouettes and caps are one connected drawing with four T-like
   // junctions: a few strokes, not one per junction-to-junction piece (8).
   EXPECT_LE(traced.strokes.size(), 4u);
@@ -594,13 +599,13 @@ TEST(Trace, PhotoWithUnevenLightGreyPaperNoiseAndBlurStillTraces) {
   EXPECT_GT(worstStrokeCoverage(drawing, traced, 3.0), 0.85) << describe(info);
   EXPECT_LE(traced.strokes.size(), 50u) << describe(info);
 
-  // A single global threshold can't read this photo: the darkest paper is
-  // darker than the brightest ink.
+  // A single global threshold can't read this photo: Otsu on L splits the
+  // lit half of the page from the dark half (42% "ink").
   TraceOptions global;
   global.threshold = ThresholdMode::kOtsu;
   bool global_fails = false;
   try {
-    const Sketch g = tracePng(renderPng(drawing, photo), global, "photo.png");
+    const Sketch g = tracePng(png, global, "photo.png");
     const Chamfer cg = chamfer(drawing, g, 3.0);
     global_fails = cg.traced_max > 10 || cg.covered < 0.9 || g.strokes.size() > 100;
   } catch (const InputError&) {
@@ -842,6 +847,9 @@ TEST(Trace, CorruptFilesAreAClearError) {
   EXPECT_NE(errorOf([&] { readSketchFile(dir / "fake.png"); }).find("fake.png: not a PNG file"),
             std::string::npos);
   EXPECT_NE(errorOf([&] { readSketchFile(dir / "missing.png"); }).find("cannot open"),
+            std::string::npos);
+  std::ofstream(dir / "photo.jpg", std::ios::binary) << "\xFF\xD8\xFF\xE0 JFIF";
+  EXPECT_NE(errorOf([&] { readSketchFile(dir / "photo.jpg"); }).find("only PNG images are traced"),
             std::string::npos);
   fs::remove_all(dir);
 }
