@@ -83,7 +83,11 @@ Graph buildGraph(const PaddedBitmap& skeleton) {
     if (node_of[i] >= 0) continue;
     if (degree[i] == 1) {
       node_of[i] = int(g.nodes.size());
-      g.nodes.push_back({pixelCentre(skeleton, i), 1, true, 0});
+      Node end;
+      end.position = pixelCentre(skeleton, i);
+      end.pixels = 1;
+      end.free_end = true;
+      g.nodes.push_back(end);
     } else if (degree[i] >= 3) {
       const int id = int(g.nodes.size());
       Node node;
@@ -161,7 +165,7 @@ Graph buildGraph(const PaddedBitmap& skeleton) {
       int next = -1;
       for (int o : offsets) {
         const int r = cur + o;
-        if (bits[r] && r != prev && !(r == s && prev == -1)) {
+        if (bits[r] && r != prev) {
           next = r;
           break;
         }
