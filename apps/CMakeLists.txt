@@ -15,9 +15,13 @@ if(MANNEQUIN_CLI_SOURCES)
                                                # The front end `serve` shows, as the build makes it.
                                                MANNEQUIN_DEFAULT_WEB_DIR="${PROJECT_BINARY_DIR}/web")
   foreach(lib mannequin_body mannequin_kinematics mannequin_poses mannequin_export mannequin_sketch
-              mannequin_synth mannequin_eval mannequin_interpret mannequin_server)
+              mannequin_synth mannequin_eval mannequin_interpret mannequin_study mannequin_server)
     if(TARGET ${lib})
       target_link_libraries(mannequin PRIVATE ${lib})
     endif()
   endforeach()
+  if(TARGET mannequin_interpret)
+    # `study replay` interprets again; without libtorch it says it cannot.
+    target_compile_definitions(mannequin PRIVATE MANNEQUIN_HAS_INTERPRET=1)
+  endif()
 endif()

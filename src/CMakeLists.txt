@@ -9,7 +9,7 @@ add_library(mannequin::core ALIAS mannequin_core)
 target_include_directories(mannequin_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 
 # Modules in dependency order; a folder without a CMakeLists.txt is skipped.
-foreach(module body kinematics poses export sketch synth eval interpret server)
+foreach(module body kinematics poses export sketch synth eval interpret study server)
   if(module STREQUAL "interpret" AND NOT MANNEQUIN_WITH_TORCH)
     continue()
   endif()
