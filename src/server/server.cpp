@@ -303,6 +303,17 @@ void Server::Impl::addErrorHandling() {
     }
   });
   http.set_default_headers({{"X-Content-Type-Options", "nosniff"}});
+  // No response compression. Debian's httplib compresses every text and
+  // JSON answer with brotli at quality 11 when the browser accepts it: about
+  // 100 ms on each /api/interpret answer (whose budget is 25 ms) and seconds
+  // for the app's script, to save bandwidth a local server does not need.
+  // httplib decides from the request's Accept-Encoding and offers no switch;
+  // the Request it hands out as const is its own non-const local, so the
+  // header can be dropped here, before anything is answered.
+  http.set_pre_routing_handler([](const httplib::Request& req, httplib::Response&) {
+    const_cast<httplib::Request&>(req).headers.erase("Accept-Encoding");
+    return httplib::Server::HandlerResponse::Unhandled;
+  });
 }
 
 Server::Server(const ServerOptions& options)

@@ -374,6 +374,23 @@ TEST_F(ServerTest, BadInputAnswers4xxWithAMessageAndTheServerCarriesOn) {
   EXPECT_EQ(r->status, 200);
 }
 
+TEST_F(ServerTest, AnswersAreNotCompressed) {
+  // httplib would brotli-compress them at quality 11 for a browser: about
+  // 100 ms per interpretation answer and seconds for a large script.
+  const std::string body = canvasJson(figure(6).drawn.rendered.sketch).dump();
+  for (const std::string& request :
+       {"POST /api/interpret HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\nAccept-Encoding: gzip, deflate, br\r\n"
+        "Content-Type: application/json\r\nContent-Length: " +
+            std::to_string(body.size()) + "\r\n\r\n" + body,
+        std::string("GET /assets/app.js HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\n"
+                    "Accept-Encoding: gzip, deflate, br\r\n\r\n")}) {
+    const auto [status, response] = rawRequest(server_->port(), request);
+    EXPECT_EQ(status, 200) << response.substr(0, 200);
+    const std::string headers = response.substr(0, response.find("\r\n\r\n"));
+    EXPECT_EQ(headers.find("Content-Encoding"), std::string::npos) << headers;
+  }
+}
+
 TEST_F(ServerTest, OptionsAndAllowSayWhichMethodsARouteTakes) {
   const auto client = clientFor(*server_);
   const auto options = client->Options("/api/interpret");
