@@ -261,6 +261,9 @@ void Server::Impl::addStaticFiles() {
                                                                           {"webmanifest", "application/manifest+json"}}) {
     http.set_file_extension_and_mimetype_mapping(extension, type);
   }
+  // Browsers ask for it on every page; without one in the web dir, "no
+  // icon" instead of a 404 in the console.
+  http.Get("/favicon.ico", [](const httplib::Request&, httplib::Response& res) { res.status = 204; });
   // Reached only when the mount has no index.html to answer / with.
   http.Get("/", [](const httplib::Request&, httplib::Response& res) {
     res.set_content(kFrontEndMissingPage, "text/html; charset=utf-8");

@@ -451,6 +451,9 @@ TEST_F(ServerTest, ServesTheFrontEndAndNothingOutsideIt) {
   EXPECT_EQ(app->status, 200);
   EXPECT_EQ(app->body, kAppScript);
   EXPECT_EQ(app->get_header_value("Content-Type"), "text/javascript");
+  const auto icon = clientFor(*server_)->Get("/favicon.ico");
+  ASSERT_TRUE(icon);
+  EXPECT_EQ(icon->status, 204);  // no icon, and no 404 in the browser's console
   const auto wasm = clientFor(*server_)->Get("/assets/kinematics.wasm");
   ASSERT_TRUE(wasm);
   EXPECT_EQ(wasm->get_header_value("Content-Type"), "application/wasm");  // streaming compilation needs it
