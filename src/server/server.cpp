@@ -83,29 +83,30 @@ void guarded(const httplib::Request& req, httplib::Response& res, Endpoint&& end
   }
 }
 
-// The request body, read through httplib's content reader so that the
-// content type is checked before the body is kept, and the size limit holds
-// for chunked bodies too (httplib's own limit checks Content-Length only).
+// The request body, read through httplib's content reader so that only a
+// JSON body within the limit is kept, and the size limit holds for chunked
+// bodies too (httplib's own limit checks Content-Length only).
 std::string readJsonBody(const httplib::Request& req, httplib::Response& res, const httplib::ContentReader& reader,
                          std::size_t max_bytes) {
-  std::string body;
-  // Past the limit the rest is read and dropped, up to a bound, so that a
-  // client still sending gets to read the 413 instead of a reset connection.
-  const std::size_t max_dropped_bytes = 4 * max_bytes;
-  std::size_t dropped_bytes = 0;
-  bool too_large = false;
-  const auto receive = [&](const char* data, std::size_t length) {
-    if (too_large || body.size() + length > max_bytes) {
-      too_large = true;
-      body.clear();
-      dropped_bytes += length;
-      return dropped_bytes <= max_dropped_bytes;
-    }
-    body.append(data, length);
-    return true;
-  };
   const std::string content_type = req.get_header_value("Content-Type");
   const bool is_json = isJsonContentType(content_type);
+  std::string body;
+  bool too_large = false;
+  // A body refused (not JSON, or past the limit) is read on and dropped, up
+  // to a bound, so that a client still sending gets to read the answer
+  // instead of a reset connection.
+  const std::size_t max_dropped_bytes = 4 * max_bytes;
+  std::size_t dropped_bytes = 0;
+  const auto receive = [&](const char* data, std::size_t length) {
+    if (is_json && !too_large && body.size() + length <= max_bytes) {
+      body.append(data, length);
+      return true;
+    }
+    too_large = too_large || is_json;
+    body.clear();
+    dropped_bytes += length;
+    return dropped_bytes <= max_dropped_bytes;
+  };
   bool read = false;
   if (req.is_multipart_form_data()) {
     read = reader([](const httplib::MultipartFormData&) { return true; },
@@ -113,18 +114,17 @@ std::string readJsonBody(const httplib::Request& req, httplib::Response& res, co
   } else {
     read = reader(receive);
   }
-  const std::string limit = std::to_string(max_bytes) + " bytes";
-  if (too_large || res.status == 413) {
-    // Gave up dropping: the rest of the body is still on the wire.
-    if (!read) res.set_header("Connection", "close");
-    throw HttpError(413, "the request body is larger than the limit of " + limit +
-                             "; send a smaller sketch (fewer or simpler strokes)");
-  }
-  if (!read) throw HttpError(400, "could not read the request body (connection closed or timed out)");
+  // Gave up reading: the rest of the body is still on the wire.
+  if (!read) res.set_header("Connection", "close");
   if (!is_json) {
     throw HttpError(415, "the body must be JSON sent with the header Content-Type: application/json, not \"" +
                              (content_type.empty() ? std::string("(none)") : content_type) + "\"");
   }
+  if (too_large || res.status == 413) {
+    throw HttpError(413, "the request body is larger than the limit of " + std::to_string(max_bytes) +
+                             " bytes; send a smaller sketch (fewer or simpler strokes)");
+  }
+  if (!read) throw HttpError(400, "could not read the request body (connection closed or timed out)");
   return body;
 }
 
