@@ -239,54 +239,75 @@ bool TrainConfig::isValid(std::string* why) const {
   return network.isValid(why);
 }
 
+// Every plain field of a config with its JSON key, for both directions of
+// the conversion (the network has its own, NetworkConfig::toJson).
+template <typename Config, typename Visit>
+void visitFields(Config& c, Visit&& visit) {
+  visit("name", c.name);
+  visit("seed", c.seed);
+  visit("steps", c.steps);
+  visit("batch", c.batch);
+  visit("learning_rate", c.learning_rate);
+  visit("min_learning_rate", c.min_learning_rate);
+  visit("warmup_steps", c.warmup_steps);
+  visit("augment", c.augment);
+  visit("severity", c.severity);
+  visit("hidden_lines_probability", c.hidden_lines_probability);
+  visit("two_piece_torso", c.two_piece_torso);
+  visit("threads", c.threads);
+  visit("checkpoint_every", c.checkpoint_every);
+  visit("log_every", c.log_every);
+  visit("run_dir", c.run_dir);
+  visit("model_out", c.model_out);
+  visit("init_from", c.init_from);
+}
+
+template <typename Weights, typename Visit>
+void visitLossWeights(Weights& w, Visit&& visit) {
+  visit("joints2d", w.joints2d);
+  visit("masks", w.masks);
+  visit("rotations", w.rotations);
+  visit("joints3d", w.joints3d);
+  visit("shape", w.shape);
+  visit("depth_signs", w.depth_signs);
+}
+
+// Reads the keys of `j` into the fields `visit_fields` names; an unknown
+// key is an error that names it.
+template <typename Target, typename VisitFields>
+void readFields(const json& j, Target& target, VisitFields&& visit_fields, const std::string& what) {
+  for (const auto& [key, value] : j.items()) {
+    bool known = false;
+    visit_fields(target, [&](const char* name, auto& field) {
+      if (key != name) return;
+      field = value.template get<std::decay_t<decltype(field)>>();
+      known = true;
+    });
+    if (!known) throw InputError("train config: unknown " + what + " \"" + key + "\"");
+  }
+}
+
 json TrainConfig::toJson() const {
-  return {{"name", name}, {"seed", seed}, {"steps", steps}, {"batch", batch}, {"learning_rate", learning_rate},
-          {"min_learning_rate", min_learning_rate}, {"warmup_steps", warmup_steps}, {"augment", augment},
-          {"severity", severity}, {"hidden_lines_probability", hidden_lines_probability},
-          {"two_piece_torso", two_piece_torso}, {"threads", threads}, {"checkpoint_every", checkpoint_every},
-          {"log_every", log_every}, {"run_dir", run_dir}, {"model_out", model_out}, {"init_from", init_from},
-          {"network", network.toJson()},
-          {"loss", {{"joints2d", loss.joints2d}, {"masks", loss.masks}, {"rotations", loss.rotations},
-                    {"joints3d", loss.joints3d}, {"shape", loss.shape}, {"depth_signs", loss.depth_signs}}}};
+  json j = json::object(), weights = json::object();
+  visitFields(*this, [&](const char* key, const auto& value) { j[key] = value; });
+  visitLossWeights(loss, [&](const char* key, double value) { weights[key] = value; });
+  j["network"] = network.toJson();
+  j["loss"] = weights;
+  return j;
 }
 
 TrainConfig TrainConfig::fromJson(const json& j) {
   if (!j.is_object()) throw InputError("train config must be a JSON object");
   TrainConfig c;
   try {
-    for (const auto& [key, value] : j.items()) {
-      if (key == "name") c.name = value.get<std::string>();
-      else if (key == "seed") c.seed = value.get<std::uint64_t>();
-      else if (key == "steps") c.steps = value.get<int>();
-      else if (key == "batch") c.batch = value.get<int>();
-      else if (key == "learning_rate") c.learning_rate = value.get<double>();
-      else if (key == "min_learning_rate") c.min_learning_rate = value.get<double>();
-      else if (key == "warmup_steps") c.warmup_steps = value.get<int>();
-      else if (key == "augment") c.augment = value.get<std::string>();
-      else if (key == "severity") c.severity = value.get<double>();
-      else if (key == "hidden_lines_probability") c.hidden_lines_probability = value.get<double>();
-      else if (key == "two_piece_torso") c.two_piece_torso = value.get<bool>();
-      else if (key == "threads") c.threads = value.get<int>();
-      else if (key == "checkpoint_every") c.checkpoint_every = value.get<int>();
-      else if (key == "log_every") c.log_every = value.get<int>();
-      else if (key == "run_dir") c.run_dir = value.get<std::string>();
-      else if (key == "model_out") c.model_out = value.get<std::string>();
-      else if (key == "init_from") c.init_from = value.get<std::string>();
-      else if (key == "network") c.network = NetworkConfig::fromJson(value);
-      else if (key == "loss") {
-        for (const auto& [k, v] : value.items()) {
-          if (k == "joints2d") c.loss.joints2d = v.get<double>();
-          else if (k == "masks") c.loss.masks = v.get<double>();
-          else if (k == "rotations") c.loss.rotations = v.get<double>();
-          else if (k == "joints3d") c.loss.joints3d = v.get<double>();
-          else if (k == "shape") c.loss.shape = v.get<double>();
-          else if (k == "depth_signs") c.loss.depth_signs = v.get<double>();
-          else throw InputError("train config: unknown loss weight \"" + k + "\"");
-        }
-      } else {
-        throw InputError("train config: unknown field \"" + key + "\"");
-      }
+    json plain = j;
+    if (plain.contains("network")) c.network = NetworkConfig::fromJson(plain["network"]);
+    if (plain.contains("loss")) {
+      readFields(plain["loss"], c.loss, [](LossWeights& w, auto&& v) { visitLossWeights(w, v); }, "loss weight");
     }
+    plain.erase("network");
+    plain.erase("loss");
+    readFields(plain, c, [](TrainConfig& t, auto&& v) { visitFields(t, v); }, "field");
   } catch (const json::exception& e) {
     throw InputError(std::string("train config: ") + e.what());
   }

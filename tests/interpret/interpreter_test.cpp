@@ -178,6 +178,28 @@ TEST(TrainConfig, ReadsJsonAndRejectsMistakes) {
   EXPECT_THROW(TrainConfig::fromJson(nlohmann::json::parse(R"({"augment": "extreme"})")), InputError);
   EXPECT_THROW(TrainConfig::fromJson(nlohmann::json::parse(R"({"steps": "many"})")), InputError);
   EXPECT_THROW(TrainConfig::fromJson(nlohmann::json::parse(R"({"network": {"raster_size": 100}})")), InputError);
+  EXPECT_THROW(TrainConfig::fromJson(nlohmann::json::parse(R"({"loss": {"joints4d": 1}})")), InputError);
+}
+
+TEST(TrainConfig, JsonRoundTripKeepsEveryField) {
+  TrainConfig c;
+  c.name = "round trip";
+  c.seed = 123456789012ull;
+  c.steps = 77;
+  c.severity = 1.5;
+  c.two_piece_torso = false;
+  c.init_from = "runs/x/model.pt";
+  c.loss.depth_signs = 0.25;
+  c.loss.joints3d = 7;
+  c.network.depth_signs = true;
+  c.network.lifter_input = "proxies";
+  const TrainConfig back = TrainConfig::fromJson(c.toJson());
+  EXPECT_EQ(back.toJson(), c.toJson());
+  EXPECT_EQ(back.seed, c.seed);
+  EXPECT_EQ(back.init_from, c.init_from);
+  EXPECT_DOUBLE_EQ(back.loss.depth_signs, 0.25);
+  EXPECT_TRUE(back.network.depth_signs);
+  EXPECT_FALSE(back.two_piece_torso);
 }
 
 }  // namespace
