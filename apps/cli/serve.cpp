@@ -1,4 +1,4 @@
-// mannequin serve [--host 127.0.0.1] [--port 8080] [--model FILE] [--web DIR] [--threads N]
+// mannequin serve [--host 127.0.0.1] [--port 8080] [--model FILE] [--web DIR] [--threads N] [--study-db FILE]
 #include <cstdio>
 #include <filesystem>
 
@@ -23,6 +23,8 @@ class ServeCommand : public Command {
                     "Interpretations run at once (the rest wait)")
         ->capture_default_str();
     sub->add_flag("--log", options_.log_requests, "Print one line per request on stderr");
+    sub->add_option("--study-db", options_.study_db,
+                    "Study mode: record study sessions in this SQLite file, created if missing (docs/study.md)");
     return sub;
   }
 
@@ -38,6 +40,9 @@ class ServeCommand : public Command {
       std::fprintf(stderr,
                    "note: no front end in %s (build it with `make build`); the API works, / says how to build it\n",
                    options_.web_dir.c_str());
+    }
+    if (!options_.study_db.empty()) {
+      std::fprintf(stderr, "study mode: recording sessions in %s\n", options_.study_db.c_str());
     }
     std::fprintf(stderr, "Open %s in a browser; Ctrl+C stops the server.\n", server.url().c_str());
     const int signal_number = stop_signal.wait();

@@ -11,6 +11,6 @@ add_library(mannequin_server STATIC server.cpp api.cpp stop_signal.cpp)
 add_library(mannequin::server ALIAS mannequin_server)
 target_link_libraries(mannequin_server
   PUBLIC mannequin::core
-  PRIVATE mannequin::interpret mannequin::export mannequin::sketch nlohmann_json::nlohmann_json
+  PRIVATE mannequin::interpret mannequin::export mannequin::sketch mannequin::study nlohmann_json::nlohmann_json
           PkgConfig::HTTPLIB)
 target_compile_definitions(mannequin_server PRIVATE MANNEQUIN_VERSION="${PROJECT_VERSION}")

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <mutex>
@@ -17,6 +18,7 @@
 #include "api.h"
 #include "mannequin/core/error.h"
 #include "mannequin/interpret/interpreter.h"
+#include "mannequin/study/study_api.h"
 
 // After Eigen: httplib.h includes <resolv.h>, whose `_res` macro breaks
 // Eigen's headers parsed after it.
@@ -32,7 +34,8 @@ namespace fs = std::filesystem;
 // answers 404 (unknown route) or 405 (known route, other method).
 const std::map<std::string, std::string>& apiRoutes() {
   static const std::map<std::string, std::string> routes = {
-      {"/api/interpret", "POST"}, {"/api/export", "POST"}, {"/api/health", "GET, HEAD"}};
+      {"/api/interpret", "POST"}, {"/api/export", "POST"}, {"/api/health", "GET, HEAD"},
+      {"/api/study", "GET, HEAD"}, {"/api/study/plan", "GET, HEAD"}, {"/api/study/sessions", "POST"}};
   return routes;
 }
 
@@ -197,8 +200,10 @@ struct Server::Impl {
   std::mutex lifecycle;  // start() and stop() take turns
   bool started = false;
   int port = -1;
+  std::unique_ptr<study::StudyApi> study;  // null without a study database
 
   void addRoutes();
+  void addStudyRoutes();
   void addStaticFiles();
   void addErrorHandling();
 };
@@ -223,6 +228,8 @@ void Server::Impl::addRoutes() {
     guarded(req, res, [&] { send(res, jsonReply(healthJson(options, interpreter.metadata()))); });
   });
 
+  addStudyRoutes();
+
   // Everything else under /api: the handlers above match first.
   const auto unknown = [](const httplib::Request& req, httplib::Response& res) {
     const auto route = apiRoutes().find(req.path);
@@ -243,6 +250,51 @@ void Server::Impl::addRoutes() {
   http.Patch(any_api_path, unknown);
   http.Delete(any_api_path, unknown);
   http.Options(any_api_path, unknown);
+}
+
+// Study mode (docs/study.md): the routes of study::StudyApi, answered only
+// when the server has a study database, else 404 saying how to start one.
+void Server::Impl::addStudyRoutes() {
+  using Get = std::function<study::ApiReply(study::StudyApi&, const httplib::Request&)>;
+  using Post = std::function<study::ApiReply(study::StudyApi&, const httplib::Request&, const nlohmann::json&)>;
+  const auto get = [this](const std::string& pattern, Get call) {
+    http.Get(pattern, [this, call](const httplib::Request& req, httplib::Response& res) {
+      guarded(req, res, [&] {
+        const study::ApiReply reply = study ? call(*study, req) : study::StudyApi::disabled();
+        send(res, jsonReply(reply.body, reply.status));
+      });
+    });
+  };
+  const auto post = [this](const std::string& pattern, Post call) {
+    http.Post(pattern, [this, call](const httplib::Request& req, httplib::Response& res,
+                                    const httplib::ContentReader& reader) {
+      guarded(req, res, [&] {
+        if (!study) {
+          res.set_header("Connection", "close");  // the body is left unread
+          return send(res, jsonReply(study::StudyApi::disabled().body, 404));
+        }
+        const nlohmann::json body =
+            parseJsonBody(readJsonBody(req, res, reader, options.limits.max_body_bytes), "a JSON object");
+        const study::ApiReply reply = call(*study, req, body);
+        send(res, jsonReply(reply.body, reply.status));
+      });
+    });
+  };
+  get("/api/study", [](study::StudyApi& api, const httplib::Request&) { return api.status(); });
+  get("/api/study/plan",
+      [](study::StudyApi& api, const httplib::Request& req) { return api.plan(req.get_param_value("participant")); });
+  get(R"(/api/study/sessions/([^/]+))",
+      [](study::StudyApi& api, const httplib::Request& req) { return api.session(req.matches[1].str()); });
+  post("/api/study/sessions",
+       [](study::StudyApi& api, const httplib::Request&, const nlohmann::json& body) { return api.createSession(body); });
+  post(R"(/api/study/sessions/([^/]+)/events)",
+       [](study::StudyApi& api, const httplib::Request& req, const nlohmann::json& body) {
+         return api.appendEvents(req.matches[1].str(), body);
+       });
+  post(R"(/api/study/sessions/([^/]+)/finish)",
+       [](study::StudyApi& api, const httplib::Request& req, const nlohmann::json& body) {
+         return api.finish(req.matches[1].str(), body);
+       });
 }
 
 void Server::Impl::addStaticFiles() {
@@ -334,6 +386,9 @@ Server::Server(const ServerOptions& options, std::shared_ptr<interpret::Interpre
   if (!interpreter) throw InputError("server: no interpreter given");
   impl_ = std::make_unique<Impl>(options, std::move(interpreter));
   Impl& s = *impl_;
+  if (!options.study_db.empty()) {
+    s.study = std::make_unique<study::StudyApi>(std::make_shared<study::StudyStore>(options.study_db));
+  }
   const int workers = options.worker_threads;
   s.http.new_task_queue = [workers] { return new httplib::ThreadPool(static_cast<std::size_t>(workers)); };
   s.http.set_keep_alive_timeout(options.keep_alive_timeout_s);

@@ -1,5 +1,7 @@
 #include "mannequin/study/session_metrics.h"
 
+#include <memory>
+#include <mutex>
 #include <random>
 
 #include "mannequin/eval/metrics.h"
@@ -15,6 +17,30 @@ std::vector<int> allJoints() {
   std::vector<int> all(body::kJointCount);
   for (int j = 0; j < body::kJointCount; ++j) all[j] = j;
   return all;
+}
+
+// The body's primitives and surface sampler, built once per shape: the
+// sampler measures every surface chart (about 50 ms), and a study uses one
+// shape throughout.
+struct SurfaceModel {
+  explicit SurfaceModel(const body::BodyShape& s) : shape(s), primitives(body::buildPrimitiveBody(s)), sampler(primitives) {}
+  body::BodyShape shape;
+  body::PrimitiveBody primitives;
+  body::SurfaceSampler sampler;
+};
+
+bool sameShape(const body::BodyShape& a, const body::BodyShape& b) {
+  return a.stature == b.stature && a.arm_length == b.arm_length && a.leg_length == b.leg_length &&
+         a.shoulder_width == b.shoulder_width && a.hip_width == b.hip_width && a.head_size == b.head_size &&
+         a.girth == b.girth;
+}
+
+std::shared_ptr<const SurfaceModel> surfaceModel(const body::BodyShape& shape) {
+  static std::mutex mutex;
+  static std::shared_ptr<const SurfaceModel> last;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (!last || !sameShape(last->shape, shape)) last = std::make_shared<const SurfaceModel>(shape);
+  return last;
 }
 
 }  // namespace
@@ -42,12 +68,12 @@ PoseScore scorePose(const body::Pose& pose, const body::Pose& reference, const b
   score.joint3d = eval::meanDistance(rigid.apply(jp), jr);
   // The same seed for both bodies: the same points on each primitive, so
   // equal poses give equal point sets.
-  const body::PrimitiveBody primitives = body::buildPrimitiveBody(shape);
-  const body::SurfaceSampler sampler(primitives);
+  const std::shared_ptr<const SurfaceModel> model = surfaceModel(shape);
   std::mt19937_64 rng_pose(options.seed), rng_reference(options.seed);
-  const Eigen::MatrixX3d sp = sampler.sample(body::posePrimitives(primitives, fp), options.surface_samples, rng_pose);
+  const Eigen::MatrixX3d sp =
+      model->sampler.sample(body::posePrimitives(model->primitives, fp), options.surface_samples, rng_pose);
   const Eigen::MatrixX3d sr =
-      sampler.sample(body::posePrimitives(primitives, fr), options.surface_samples, rng_reference);
+      model->sampler.sample(body::posePrimitives(model->primitives, fr), options.surface_samples, rng_reference);
   score.chamfer = eval::chamferDistance(rigid.apply(sp), sr);
   return score;
 }

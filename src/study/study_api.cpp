@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <filesystem>
 
 #include "mannequin/export/pose_json.h"
 #include "mannequin/study/reference_poses.h"
@@ -73,6 +74,22 @@ ApiReply StudyApi::disabled() {
                "`mannequin serve --study-db FILE` (e.g. --study-db study.db) to record study sessions");
 }
 
+ApiReply StudyApi::status() {
+  return answer([&] {
+    json references = json::array();
+    for (const poses::KeyPose& k : referencePoses()) {
+      references.push_back({{"id", k.name}, {"description", k.description}});
+    }
+    return ApiReply{200, json{{"enabled", true},
+                              {"database", std::filesystem::path(store_->path()).filename().string()},
+                              {"modes", {"manual", "sketch"}},
+                              {"rounds", plan_.rounds},
+                              {"time_limit_s", plan_.time_limit_s},
+                              {"references", references},
+                              {"event_types", eventTypes()}}};
+  });
+}
+
 ApiReply StudyApi::createSession(const json& body) {
   return answer([&] {
     if (!body.is_object()) {
@@ -98,7 +115,12 @@ ApiReply StudyApi::createSession(const json& body) {
 }
 
 ApiReply StudyApi::plan(std::string_view participant) {
-  return answer([&] { return ApiReply{200, planJson(participant, plan_, store_.get())}; });
+  return answer([&] {
+    if (participant.empty()) {
+      throw StudyError(Kind::kBadInput, "say whose plan: GET /api/study/plan?participant=P01");
+    }
+    return ApiReply{200, planJson(participant, plan_, store_.get())};
+  });
 }
 
 ApiReply StudyApi::appendEvents(std::string_view session_id, const json& body) {

@@ -40,10 +40,11 @@ TEST(StudyMetrics, ErrorsGrowWithTheDifference) {
     last_joint = s.joint3d;
     last_chamfer = s.chamfer;
   }
-  // A 90 degree turn of one arm moves elbow, wrist and hand by decimetres: a
-  // mean over 24 joints of a few centimetres.
-  EXPECT_GT(last_joint, 0.02);
-  EXPECT_LT(last_joint, 0.15);
+  // A 90 degree swing of one arm moves elbow, wrist and hand by 0.4 to 0.9 m,
+  // about 0.08 m over 24 joints; the least-squares alignment then spreads
+  // the error over every joint, which doubles the mean distance.
+  EXPECT_GT(last_joint, 0.05);
+  EXPECT_LT(last_joint, 0.25);
 }
 
 TEST(StudyMetrics, TheChamferDistanceSeesSurfacesTheJointsDoNot) {

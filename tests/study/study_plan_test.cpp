@@ -73,7 +73,7 @@ TEST(StudyPlan, IsTheSameForTheSameParticipantAndVariesBetweenThem) {
   std::map<std::string, int> firsts, references;
   constexpr int kParticipants = 400;
   for (int p = 0; p < kParticipants; ++p) {
-    const auto tasks = taskPlan("P" + std::to_string(p));
+    const auto tasks = taskPlan(std::string("P").append(std::to_string(p)));
     ASSERT_EQ(tasks.size(), 2u);
     EXPECT_EQ(tasks[0].number, 1);
     EXPECT_EQ(tasks[1].number, 2);

@@ -177,7 +177,7 @@ TEST_F(StudyStoreTest, ConcurrentWritersLoseNothing) {
   StudyStore store(path_);
   constexpr int kThreads = 6, kBatches = 40, kEvents = 5;
   std::vector<std::int64_t> ids;
-  for (int i = 0; i < kThreads; ++i) ids.push_back(newSession(store, Mode::kSketch, "P" + std::to_string(i)));
+  for (int i = 0; i < kThreads; ++i) ids.push_back(newSession(store, Mode::kSketch, std::string("P").append(std::to_string(i))));
   std::vector<std::thread> threads;
   std::atomic<int> failures{0};
   for (int i = 0; i < kThreads; ++i) {

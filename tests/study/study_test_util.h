@@ -24,11 +24,17 @@ inline json poseJson(const body::Pose& pose, const body::BodyShape& shape = {}, 
   return exporter::poseToJson(document);
 }
 
-// The reference pose with one joint turned by `degrees` about x.
+// The pose with one joint turned by `degrees` about an axis across its bone
+// (z for the arms, which lie along x at rest; x for the rest), so that it
+// swings the bone rather than rolling it.
 inline body::Pose bent(const body::Pose& pose, int joint, double degrees) {
+  const std::string name(body::jointName(joint));
+  const bool arm = name.find("collar") != std::string::npos || name.find("shoulder") != std::string::npos ||
+                   name.find("elbow") != std::string::npos || name.find("wrist") != std::string::npos ||
+                   name.find("hand") != std::string::npos;
+  const Eigen::Vector3d axis = arm ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX();
   body::Pose out = pose;
-  out.rotation[joint] =
-      out.rotation[joint] * Eigen::Quaterniond(Eigen::AngleAxisd(degrees * 3.14159265358979 / 180.0, Eigen::Vector3d::UnitX()));
+  out.rotation[joint] = out.rotation[joint] * Eigen::Quaterniond(Eigen::AngleAxisd(degrees * 3.14159265358979 / 180.0, axis));
   return out;
 }
 

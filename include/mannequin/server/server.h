@@ -5,6 +5,7 @@
 //   POST /api/interpret        sketch JSON in, pose JSON out (interpret::resultToJson)
 //   POST /api/export?format=   pose JSON in; a GLB, BVH or pose JSON file out
 //   GET  /api/health           {"status": "ok", "model": ..., "version": ...}
+//   /api/study/...             study mode, with ServerOptions::study_db (docs/study.md)
 //   GET  /, /<file>            files of ServerOptions::web_dir (index.html at /)
 //
 // Built on cpp-httplib (Debian's libcpp-httplib-dev): connections are served
@@ -73,6 +74,10 @@ struct ServerOptions {
   int keep_alive_timeout_s = 1;
   ServerLimits limits;
   bool log_requests = false;  // one line per request on stderr (5xx are always logged)
+  // Study mode: the SQLite file the study sessions are recorded in (created
+  // if missing; study/study_store.h). Empty: the /api/study routes answer
+  // 404 saying how to turn study mode on.
+  std::string study_db;
 
   bool isValid(std::string* why = nullptr) const;
 };

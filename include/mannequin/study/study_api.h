@@ -2,6 +2,7 @@
 // the server only routes to them (docs/study.md has every route, example
 // and status):
 //
+//   GET  /api/study                       -> {"enabled": true, references, event types, ...}
 //   POST /api/study/sessions              {"participant", "mode", "reference"}  -> {"id"}
 //   GET  /api/study/plan?participant=P    -> the participant's tasks with reference poses
 //   POST /api/study/sessions/{id}/events  {"seq", "events"}  -> {"acked": seq}
@@ -34,6 +35,7 @@ class StudyApi {
  public:
   explicit StudyApi(std::shared_ptr<StudyStore> store, PlanOptions plan = {}, MetricOptions metrics = {});
 
+  ApiReply status();
   ApiReply createSession(const nlohmann::json& body);
   ApiReply plan(std::string_view participant);
   ApiReply appendEvents(std::string_view session_id, const nlohmann::json& body);
