@@ -10,6 +10,7 @@ packages=(
   libcairo2-dev
   libtorch-dev
   libcpp-httplib-dev
+  libsqlite3-dev
   emscripten
   nodejs
   chromium
