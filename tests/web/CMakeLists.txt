@@ -8,6 +8,11 @@
 #              glTF validator in tools/node), session files, a stopped server
 #              and a tablet layout. Screenshots and downloads go to
 #              <build>/test-artifacts/web.
+#   web_study_e2e  tests/web/study.mjs: study mode against `mannequin serve
+#              --study-db` (a database in a temporary folder): one task per
+#              mode through a flaky network and a reload, then the stored
+#              sessions, `mannequin study report` and `study replay`.
+#              Screenshots go to <build>/test-artifacts/web-study.
 find_program(MANNEQUIN_NODE_EXECUTABLE node)
 if(NOT MANNEQUIN_NODE_EXECUTABLE OR NOT TARGET mannequin_server OR NOT TARGET mannequin_interpret)
   message(STATUS "web: node, the server or the interpreter is missing; the end-to-end test is not registered")
@@ -31,6 +36,18 @@ add_test(NAME web_e2e
                  --model ${PROJECT_SOURCE_DIR}/models/interpreter.pt
                  --artifacts ${PROJECT_BINARY_DIR}/test-artifacts/web)
 set_tests_properties(web_e2e PROPERTIES
+  FIXTURES_REQUIRED web_app
+  LABELS e2e
+  TIMEOUT 900
+  PROCESSORS 2)
+
+add_test(NAME web_study_e2e
+         COMMAND ${MANNEQUIN_NODE_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/study.mjs
+                 --bin $<TARGET_FILE:mannequin>
+                 --web ${_web_out}
+                 --model ${PROJECT_SOURCE_DIR}/models/interpreter.pt
+                 --artifacts ${PROJECT_BINARY_DIR}/test-artifacts/web-study)
+set_tests_properties(web_study_e2e PROPERTIES
   FIXTURES_REQUIRED web_app
   LABELS e2e
   TIMEOUT 900

@@ -15,6 +15,7 @@ import {
   type SessionData,
 } from "./session";
 import { SketchCanvas, type Tool } from "./sketch";
+import { INTERPRET_QUERY, Study, type StudyHookState } from "./study";
 import {
   History,
   newSnapshotId,
@@ -30,6 +31,10 @@ import { Viewer, type ViewName, type ViewerPose } from "./viewer";
 
 const STORAGE_KEY = "mannequin.session.v1";
 const REFERENCE_KEY = "mannequin.reference.v1";
+/** the working state of a study task (study mode keeps the session above as it was) */
+const STUDY_TASK_KEY = "mannequin.study.task.v1";
+/** undo-history labels of sketch edits (the rest are pose edits), for the study's undo/redo events */
+const SKETCH_LABELS = new Set(["stroke", "erase", "clear", "depth", "open"]);
 const INTERPRET_DELAY_MS = 300;
 const HEALTH_ONLINE_MS = 4000;
 const HEALTH_OFFLINE_MS = 2000;
@@ -56,6 +61,8 @@ export interface TestHook {
   gizmoAxis(): string | null;
   pins(): string[];
   lastError: string | null;
+  /** study mode's state (study.ts), or null before the page is ready */
+  study(): StudyHookState | null;
 }
 
 declare global {
@@ -88,6 +95,15 @@ class App {
   private drag: DragState | null = null;
   private rotateStart: PoseState | null = null;
   private statusKind: "idle" | "busy" | "error" | "offline" = "idle";
+  // study mode (study.ts): what it locks, the shape it fixes, the session it put aside
+  private study: Study | null = null;
+  private locks = { sketch: false, pose: false, study: false };
+  private lockedShape: ShapeJson | null = null;
+  private stash: { history: History; pins: string[]; reference: { image: string; opacity: number } | null } | null =
+    null;
+  private storageKey = STORAGE_KEY;
+  private lastTurn: { axis: Vec3; angle: number } | null = null;
+  private viewTimer = 0;
   readonly hook: TestHook;
 
   constructor() {
@@ -116,6 +132,7 @@ class App {
       selectedJoint: () => app.viewer.selectedJoint,
       gizmoAxis: () => app.viewer.gizmoAxis,
       pins: () => [...app.pins],
+      study: () => app.study?.hookState() ?? null,
     };
     window.__mannequin = this.hook;
   }
@@ -145,7 +162,7 @@ class App {
       onSelect: (joint) => this.select(joint),
       onRotateStart: () => (this.rotateStart = this.model.read()),
       onRotate: (joint, axis, angle) => this.rotate(joint, axis, angle),
-      onRotateEnd: () => this.endRotate(),
+      onRotateEnd: (joint) => this.endRotate(joint),
     });
 
     const restored = this.restore();
@@ -157,6 +174,15 @@ class App {
     this.statusKind = "idle";
     this.show();
     this.viewer.setView("front");
+    this.study = new Study({
+      beginTask: (shape, resume) => this.beginStudyTask(shape, resume),
+      endStudy: () => this.endStudy(),
+      setLocks: (locks) => this.setLocks(locks),
+      poseJson: () => this.currentPoseJson(),
+      busy: () => this.viewer.dragging || this.sketch.drawing,
+      hasReading: () => this.history.current.reading !== null,
+    });
+    void this.study.resume();
     this.hook.ready = true;
     this.ensureMesh();
     this.pollHealth();
@@ -165,12 +191,12 @@ class App {
 
   // ---- state ------------------------------------------------------------
 
-  private freshSnapshot(width: number, height: number): Snapshot {
+  private freshSnapshot(width: number, height: number, shape: ShapeJson = DEFAULT_SHAPE): Snapshot {
     return {
       id: newSnapshotId(),
       label: "start",
       sketch: { width, height, strokes: [] },
-      pose: this.groundedTPose(DEFAULT_SHAPE),
+      pose: this.groundedTPose(shape),
       reading: null,
       alternatives: [],
       alternativeIndex: 0,
@@ -236,6 +262,7 @@ class App {
   // ---- sketch edits -------------------------------------------------------
 
   private addStroke(stroke: Omit<Stroke, "id">): void {
+    if (this.locks.sketch) return;
     const state = this.history.current;
     this.history.push({
       label: "stroke",
@@ -244,9 +271,17 @@ class App {
     });
     this.show();
     this.scheduleInterpret();
+    const t = stroke.t ?? [];
+    this.record("stroke", {
+      index: state.sketch.strokes.length,
+      stroke: sketchToJson({ width: 0, height: 0, strokes: [{ ...stroke, id: 0 }] }).strokes[0],
+      duration_ms: t.length ? Math.round(t[t.length - 1] * 1000) : 0,
+      strokes: state.sketch.strokes.length + 1,
+    });
   }
 
   private eraseStrokes(ids: number[]): void {
+    if (this.locks.sketch) return;
     const state = this.history.current;
     const gone = new Set(ids);
     this.history.push({
@@ -256,11 +291,17 @@ class App {
     });
     this.show();
     this.scheduleInterpret();
+    const indices = state.sketch.strokes.flatMap((s, i) => (gone.has(s.id) ? [i] : []));
+    this.record("stroke_erase", {
+      ...(indices.length ? { index: indices[0] } : {}),
+      indices,
+      strokes: this.history.current.sketch.strokes.length,
+    });
   }
 
   private clearSketch(): void {
     const state = this.history.current;
-    if (state.sketch.strokes.length === 0) return;
+    if (state.sketch.strokes.length === 0 || this.locks.sketch) return;
     const size = this.sketch.areaSize();
     this.cancelInterpret();
     this.history.push({
@@ -272,6 +313,7 @@ class App {
       needsReading: false,
     });
     this.show();
+    this.record("sketch_clear", { strokes: state.sketch.strokes.length });
   }
 
   private setTool(tool: Tool): void {
@@ -285,14 +327,27 @@ class App {
 
   private undo(): void {
     if (this.viewer.dragging || this.sketch.drawing) return;
+    const undone = this.history.current.label;
     if (!this.history.undo()) return;
     this.afterHistoryMove();
+    this.recordHistoryMove("undo", undone);
   }
 
   private redo(): void {
     if (this.viewer.dragging || this.sketch.drawing) return;
     if (!this.history.redo()) return;
     this.afterHistoryMove();
+    this.recordHistoryMove("redo", this.history.current.label);
+  }
+
+  /** An undo or redo for the study: of the sketch or of the pose (the step's label says which). */
+  private recordHistoryMove(type: "undo" | "redo", label: string): void {
+    this.record(type, {
+      of: SKETCH_LABELS.has(label) ? "sketch" : "pose",
+      label,
+      strokes: this.history.current.sketch.strokes.length,
+      pose: this.currentPoseJson(),
+    });
   }
 
   private afterHistoryMove(): void {
@@ -334,9 +389,10 @@ class App {
     const strokeIds = state.sketch.strokes.map((s) => s.id);
     this.setStatus("Reading the sketch…", "busy");
     const t0 = performance.now();
+    const sent = sketchToJson(state.sketch);
     let response: InterpretResponse;
     try {
-      response = await this.api.interpret(sketchToJson(state.sketch), controller.signal);
+      response = await this.api.interpret(sent, controller.signal);
     } catch (error) {
       if (isAbort(error)) return;
       if (this.interpretController === controller) this.interpretController = null;
@@ -361,13 +417,15 @@ class App {
     let alternatives: AlternativePose[];
     try {
       const read = poseFromJson(response);
+      // Study mode keeps the study's body shape: the reference's.
+      if (this.lockedShape) read.shape = { ...this.lockedShape };
       pose = this.ground({ ...read, translation: [0, 0, 0] }, false);
       alternatives = [
         { description: "As read", score: 1, pose },
         ...(response.alternatives ?? []).map((a) => ({
           description: a.description,
           score: a.score,
-          pose: this.ground({ ...poseFromJson(a, read.shape), translation: [0, 0, 0] }, false),
+          pose: this.ground({ ...poseFromJson(a, read.shape), shape: read.shape, translation: [0, 0, 0] }, false),
         })),
       ];
     } catch (error) {
@@ -385,6 +443,14 @@ class App {
     this.hook.interpretCount++;
     this.show();
     this.viewer.refit();
+    this.record("interpret", {
+      sketch: sent,
+      query: INTERPRET_QUERY,
+      result: response,
+      strokes: strokeIds.length,
+      ms: Math.round(ms * 10) / 10,
+      pose: this.currentPoseJson(),
+    });
   }
 
   private renderAlternatives(): void {
@@ -422,11 +488,18 @@ class App {
     this.history.push({ label: "depth", pose: alt.pose, alternativeIndex: i, needsReading: false });
     this.show();
     this.viewer.refit();
+    this.record("alternative", {
+      index: i,
+      description: alt.description,
+      score: alt.score,
+      pose: this.currentPoseJson(),
+    });
   }
 
   // ---- 3D edits ---------------------------------------------------------
 
   private beginHandleDrag(joint: string): void {
+    if (this.locks.pose) return;
     this.model.apply(this.history.current.pose);
     this.drag = this.model.beginDrag(joint, [...this.pins], this.wholeBody);
     byTestId("view-hint").hidden = true;
@@ -444,9 +517,16 @@ class App {
     if (!drag || !moved || !drag.result) return;
     this.history.push({ label: `move ${joint}`, pose: this.model.read(), alternativeIndex: -1, needsReading: false });
     this.show();
+    this.record("ik", {
+      joint,
+      whole_body: this.wholeBody,
+      pins: drag.pins.map((p) => p.joint),
+      pose: this.currentPoseJson(),
+    });
   }
 
   private select(joint: string | null): void {
+    if (joint && this.locks.pose) joint = null;
     this.viewer.select(joint);
     const label = byTestId("selection");
     label.hidden = !joint;
@@ -455,11 +535,12 @@ class App {
 
   private rotate(joint: string, axis: Vec3, angle: number): void {
     if (!this.rotateStart) return;
+    this.lastTurn = { axis, angle };
     this.model.rotateFrom(this.rotateStart, joint, axis, angle);
     this.viewer.setPose(this.viewerPose());
   }
 
-  private endRotate(): void {
+  private endRotate(joint: string): void {
     const start = this.rotateStart;
     this.rotateStart = null;
     if (!start) return;
@@ -468,9 +549,16 @@ class App {
     if (!changed) return;
     this.history.push({ label: "turn", pose: this.ground(pose, true), alternativeIndex: -1, needsReading: false });
     this.show();
+    const turn = this.lastTurn;
+    this.record("fk", {
+      joint,
+      ...(turn ? { axis: turn.axis, angle_deg: Math.round(((turn.angle * 180) / Math.PI) * 100) / 100 } : {}),
+      pose: this.currentPoseJson(),
+    });
   }
 
   private mirror(): void {
+    if (this.locks.pose) return;
     this.model.apply(this.history.current.pose);
     this.model.mirror();
     this.history.push({
@@ -481,9 +569,12 @@ class App {
     });
     this.show();
     this.viewer.refit();
+    // Mirror turns every joint: an FK edit about the whole body.
+    this.record("fk", { joint: "pelvis", op: "mirror", pose: this.currentPoseJson() });
   }
 
   private resetPose(): void {
+    if (this.locks.pose) return;
     this.history.push({
       label: "T-pose",
       pose: this.ground(tPose(this.history.current.pose.shape), false),
@@ -492,6 +583,7 @@ class App {
     });
     this.show();
     this.viewer.refit();
+    this.record("pose_reset", { pose: this.currentPoseJson() });
   }
 
   private togglePin(joint: string): void {
@@ -509,6 +601,105 @@ class App {
       b.setAttribute("aria-pressed", String(on));
       b.title = `${on ? "Pinned" : "Free"}: click to ${on ? "free" : "pin"} (also double-click the handle)`;
     }
+  }
+
+  // ---- study mode (study.ts drives it) ---------------------------------
+
+  private record(type: string, data: Record<string, unknown> = {}): void {
+    this.study?.record(type, data);
+  }
+
+  /** The pose JSON of the current state (world frame, with the joints). */
+  private currentPoseJson(): Record<string, unknown> {
+    const pose = this.history.current.pose;
+    this.model.apply(pose);
+    return poseToJson(pose, this.model.jointPositions());
+  }
+
+  private cameraJson(): { camera: number[]; target: number[] } {
+    const r = (v: number) => Math.round(v * 1e4) / 1e4;
+    const c = this.viewer.camera.position;
+    const t = this.viewer.controls.target;
+    return { camera: [r(c.x), r(c.y), r(c.z)], target: [r(t.x), r(t.y), r(t.z)] };
+  }
+
+  /** A view chosen with the buttons or keys (recorded for the study). */
+  private setView(view: ViewName): void {
+    this.viewer.setView(view);
+    this.record("view", { view, ...this.cameraJson() });
+  }
+
+  /** A study task's fresh state (the T-pose of the study's shape), the page's session put aside. */
+  private beginStudyTask(shape: ShapeJson, resume: boolean): void {
+    if (!this.stash) {
+      this.persist();
+      this.stash = { history: this.history, pins: [...this.pins], reference: this.reference };
+    }
+    this.cancelInterpret();
+    this.select(null);
+    this.storageKey = STUDY_TASK_KEY;
+    this.lockedShape = { ...shape };
+    let restored: Snapshot | null = null;
+    if (resume) {
+      try {
+        const data = sessionFromJson(
+          JSON.parse(localStorage.getItem(STUDY_TASK_KEY) ?? "null"),
+          () => this.nextStrokeId++,
+        );
+        restored = {
+          id: newSnapshotId(),
+          label: "restored",
+          sketch: data.sketch,
+          pose: { ...data.pose, shape: { ...shape } },
+          reading: data.reading,
+          alternatives: data.alternatives,
+          alternativeIndex: data.alternativeIndex,
+          needsReading: data.reading === null && data.sketch.strokes.length > 0,
+        };
+      } catch {
+        restored = null;
+      }
+    }
+    const size = this.sketch.areaSize();
+    this.history = new History(restored ?? this.freshSnapshot(size.width, size.height, shape));
+    this.pins = new Set(restored ? this.pins : DEFAULT_PINS);
+    this.renderPins();
+    this.setReference(null);
+    this.show();
+    this.viewer.setView("front");
+    if (this.history.current.needsReading) this.scheduleInterpret(0);
+  }
+
+  /** Study mode is over: back to the page's own session. */
+  private endStudy(): void {
+    this.cancelInterpret();
+    this.select(null);
+    localStorage.removeItem(STUDY_TASK_KEY);
+    this.storageKey = STORAGE_KEY;
+    this.lockedShape = null;
+    this.setLocks({ sketch: false, pose: false, study: false });
+    const stash = this.stash;
+    this.stash = null;
+    if (stash) {
+      this.history = stash.history;
+      this.pins = new Set(stash.pins);
+      this.renderPins();
+      this.setReference(stash.reference);
+    }
+    this.show();
+    this.viewer.setView("front");
+  }
+
+  private setLocks(locks: { sketch: boolean; pose: boolean; study: boolean }): void {
+    this.locks = { ...locks };
+    const disable = (id: string, off: boolean) => (byTestId<HTMLButtonElement>(id).disabled = off);
+    for (const id of ["btn-pen", "btn-eraser", "btn-clear"]) disable(id, locks.sketch);
+    for (const id of ["btn-mirror", "btn-reset"]) disable(id, locks.pose);
+    for (const id of ["btn-load", "btn-reference", "btn-study"]) disable(id, locks.study);
+    byTestId("alternatives").classList.toggle("locked", locks.sketch);
+    if (locks.pose) this.select(null);
+    document.body.classList.toggle("studying", locks.study);
+    if (this.statusKind === "idle") this.setIdleStatus();
   }
 
   // ---- the mannequin mesh ---------------------------------------------
@@ -633,6 +824,7 @@ class App {
   }
 
   private async loadSession(file: File): Promise<void> {
+    if (this.locks.study) return;
     try {
       const data = sessionFromJson(JSON.parse(await readFile(file, "text")), () => this.nextStrokeId++);
       this.cancelInterpret();
@@ -666,10 +858,11 @@ class App {
   private persist(): void {
     try {
       const json = sessionToJson({ ...this.sessionData(), reference: null });
-      localStorage.setItem(STORAGE_KEY, JSON.stringify(json));
+      localStorage.setItem(this.storageKey, JSON.stringify(json));
     } catch {
       // storage full or disabled: the session lives on in the page
     }
+    if (this.storageKey !== STORAGE_KEY) return;
     try {
       if (this.reference) localStorage.setItem(REFERENCE_KEY, JSON.stringify(this.reference));
       else localStorage.removeItem(REFERENCE_KEY);
@@ -732,7 +925,9 @@ class App {
   private setIdleStatus(): void {
     const state = this.history.current;
     const n = state.sketch.strokes.length;
-    if (n === 0) {
+    if (this.locks.study && this.locks.sketch && !this.locks.pose) {
+      this.setStatus("Study task: pose the mannequin with the 3D tools.", "idle");
+    } else if (n === 0) {
       this.setStatus("Draw a figure to start; the mannequin follows after each stroke.", "idle");
     } else if (state.reading) {
       const alts = state.alternatives.length - 1;
@@ -758,9 +953,14 @@ class App {
     on("btn-clear", () => this.clearSketch());
     on("btn-mirror", () => this.mirror());
     on("btn-reset", () => this.resetPose());
-    on("btn-view-front", () => this.viewer.setView("front"));
-    on("btn-view-side", () => this.viewer.setView("side"));
-    on("btn-view-top", () => this.viewer.setView("top"));
+    on("btn-view-front", () => this.setView("front"));
+    on("btn-view-side", () => this.setView("side"));
+    on("btn-view-top", () => this.setView("top"));
+    // Orbit, zoom and pan for the study: one view event when the camera comes to rest.
+    this.viewer.controls.addEventListener("end", () => {
+      clearTimeout(this.viewTimer);
+      this.viewTimer = window.setTimeout(() => this.record("view", { view: "orbit", ...this.cameraJson() }), 400);
+    });
     on("btn-retry", () => {
       byTestId("server-banner-state").textContent = "Checking…";
       void this.checkHealth().then((ok) => {
@@ -887,7 +1087,7 @@ class App {
       this.saveSession();
     } else if (mod && key === "o") {
       e.preventDefault();
-      byTestId<HTMLInputElement>("input-session").click();
+      if (!this.locks.study) byTestId<HTMLInputElement>("input-session").click();
     } else if (mod || e.altKey) {
       return;
     } else if (key === "escape") {
@@ -898,6 +1098,8 @@ class App {
       e.preventDefault();
       setHelp(help.hidden);
     } else if (!help.hidden) {
+      return;
+    } else if (!byTestId("study-panel").hidden) {
       return;
     } else if (key === "p") {
       this.setTool("pen");
@@ -914,7 +1116,7 @@ class App {
       toggle.checked = !toggle.checked;
       toggle.dispatchEvent(new Event("change"));
     } else if (key === "1" || key === "2" || key === "3") {
-      this.viewer.setView((["front", "side", "top"] as ViewName[])[Number(key) - 1]);
+      this.setView((["front", "side", "top"] as ViewName[])[Number(key) - 1]);
     }
   }
 }
