@@ -595,14 +595,49 @@ async function main() {
       boxes.map((b) => `${b.id} ${b.w.toFixed(0)}x${b.h.toFixed(0)}`).join(', '),
     );
     await tpage.screenshot({ path: path.join(artifacts, 'study-07-tablet-portrait.png') });
+
+    // Leave in mid-task while the server cannot be reached: the events are
+    // kept and sent once it can.
+    const cut = async (route) => route.abort('connectionrefused');
+    await tpage.route('**/api/study/sessions/*/events', cut);
+    await click(tpage, 'btn-view-side');
+    await click(tpage, 'btn-view-front');
+    const tabletState = await study(tpage);
     await click(tpage, 'btn-study-leave');
+    check(
+      (await tpage.textContent('[data-testid="btn-study-leave"]')).includes('unfinished'),
+      'tablet: Leave in mid-task asks first',
+    );
     await click(tpage, 'btn-study-leave');
     await waitFor(
       tpage,
-      () => window.__mannequin.study()?.phase === 'off',
+      () => document.querySelector('[data-testid="btn-study-leave"]').textContent.includes('anyway'),
       null,
       15_000,
-      'tablet: Leave (twice: the task is unfinished) ends study mode',
+      'tablet: with the server unreachable, Leave says the events are not sent yet',
+    );
+    const recorded = (await study(tpage)).recorder.recorded;
+    await click(tpage, 'btn-study-leave');
+    await waitFor(
+      tpage,
+      () => window.__mannequin.study()?.phase === 'off' && !!localStorage.getItem('mannequin.study.unsent.v1'),
+      null,
+      15_000,
+      'tablet: "Leave anyway" ends study mode and keeps the unsent events',
+    );
+    await tpage.unroute('**/api/study/sessions/*/events', cut);
+    await waitFor(
+      tpage,
+      () => !localStorage.getItem('mannequin.study.unsent.v1'),
+      null,
+      60_000,
+      'tablet: the kept events are sent once the server can be reached',
+    );
+    const left = await getJson(`${url}api/study/sessions/${tabletState.session}`);
+    check(
+      left.body?.events === recorded && !left.body?.finished,
+      'tablet: the left session holds every event, unfinished',
+      `${left.body?.events} stored, ${recorded} recorded`,
     );
     await tablet.close();
   } finally {

@@ -150,7 +150,8 @@ export class Study {
   private referenceLoading: Promise<void> | null = null;
   private timer = 0;
   private locks = { sketch: false, pose: false };
-  private leaveArmed = 0;
+  private leaveStep: "idle" | "confirm" | "anyway" = "idle";
+  private leaveTimer = 0;
   private finishing = false;
   private error: string | null = null;
   private busyMessage: string | null = null;
@@ -447,36 +448,45 @@ export class Study {
 
   /** Leaves study mode (a running task is left unfinished, its events sent first). */
   private async leave(force = false): Promise<void> {
-    if (this.phase === "task" && !force && !this.leaveArmed) {
-      const button = byTestId("btn-study-leave");
-      button.textContent = "Leave unfinished?";
-      this.leaveArmed = window.setTimeout(() => {
-        this.leaveArmed = 0;
+    const button = byTestId("btn-study-leave");
+    const arm = (step: "confirm" | "anyway", label: string, ms: number) => {
+      clearTimeout(this.leaveTimer);
+      this.leaveStep = step;
+      button.textContent = label;
+      this.leaveTimer = window.setTimeout(() => {
+        this.leaveStep = "idle";
         button.textContent = "Leave study";
-      }, 4000);
+      }, ms);
+    };
+    if (this.phase === "task" && !force && this.leaveStep === "idle") {
+      arm("confirm", "Leave unfinished?", 4000);
       return;
     }
-    clearTimeout(this.leaveArmed);
-    this.leaveArmed = 0;
-    byTestId("btn-study-leave").textContent = "Leave study";
+    const anyway = force || this.leaveStep === "anyway";
+    clearTimeout(this.leaveTimer);
+    this.leaveStep = "idle";
+    button.textContent = "Leave study";
     if (this.rec) {
       const rec = this.rec;
       const flushed = await Promise.race([rec.flush().then(() => true), sleep(5000).then(() => false)]).catch(
         () => false,
       );
-      if (!flushed && !force) {
+      if (!flushed && !anyway) {
         toast(
-          `${rec.status.waiting} recorded events have not reached the server yet. Leave again to leave anyway (they are kept in this browser until the next study).`,
+          `${rec.status.waiting} recorded events have not reached the server yet. Leave again to leave anyway: they are kept in this browser and sent when the server is back.`,
           "error",
           7000,
         );
-        this.leaveArmed = window.setTimeout(() => (this.leaveArmed = 0), 6000);
+        arm("anyway", "Leave anyway", 7000);
         return;
       }
       rec.stop();
     }
     clearInterval(this.timer);
-    if (this.rec && this.run && this.recorder && this.rec.status.waiting > 0) {
+    const waiting = this.recorder
+      ? this.recorder.pending.length + this.recorder.outbox.reduce((n, b) => n + b.events.length, 0)
+      : 0;
+    if (this.run && this.recorder && waiting > 0) {
       // Left anyway: the queue is sent on in the background (and after a reload).
       const list = this.readUnsent();
       list.push({ startedAt: this.run.startedAt, recorder: this.recorder });
@@ -833,6 +843,8 @@ export class Study {
           },
           true,
         );
+        // Leaving keeps the events: they are sent on in the background.
+        button("study-leave", "Leave study", () => void this.leave(true));
       }
       return;
     }
@@ -863,6 +875,7 @@ export class Study {
       );
       const last = this.index + 1 >= n;
       button("study-next", last ? "Finish" : "Next task", () => this.next(), true);
+      if (!last) button("study-leave", "Leave study", () => void this.leave(true));
       return;
     }
 
