@@ -2,7 +2,7 @@
 # The link lines show the dependency direction of the architecture:
 #   core <- body <- kinematics
 #   body <- sketch <- synth <- interpret
-#   body <- poses, export, eval <- server, apps
+#   body <- poses, export, eval <- study <- server, apps
 
 add_library(mannequin_core STATIC core/error.cpp)
 add_library(mannequin::core ALIAS mannequin_core)

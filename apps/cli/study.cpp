@@ -93,6 +93,14 @@ class StudyCommand : public Command {
                     step.reproduced ? "reproduced" : "DIFFERS");
       }
     }
+    const std::string model = interpreter.metadata().value("name", std::string("unnamed"));
+    for (const study::ReplayStep& step : r.steps) {
+      if (!step.recorded_model.empty() && step.recorded_model != model) {
+        std::printf("note: recorded with the model %s, replayed with %s: expect differences\n",
+                    step.recorded_model.c_str(), model.c_str());
+        break;
+      }
+    }
     std::printf("%d of %zu reproduce within %.3g mm\n", r.reproducedCount(), r.steps.size(), tolerance_mm_);
     return r.allReproduced() ? 0 : 3;
 #else

@@ -85,6 +85,9 @@ void checkData(const std::string& type, const json& data, const std::string& whe
         if (!n || *n < 0 || *n > 8) bad(where + ".data.query.alternatives must be a whole number from 0 to 8");
       }
     }
+    if (data.contains("model") && !data["model"].is_string()) {
+      bad(where + ".data.model must be a string: the model's name from /api/health");
+    }
   } else if (type == "alternative") {
     checkPose(data, "pose", where, true);
     checkOptionalIndex(data, "index", where);

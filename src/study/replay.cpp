@@ -57,6 +57,7 @@ ReplayResult replaySession(const StudyStore& store, std::int64_t session, const 
     step.seq = e.seq;
     step.index = e.index;
     step.t = e.t;
+    if (e.data.contains("model") && e.data["model"].is_string()) step.recorded_model = e.data["model"];
     try {
       const json query = e.data.contains("query") ? e.data["query"] : json::object();
       const json again = interpret(e.data.at("sketch"), query);

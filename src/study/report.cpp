@@ -93,8 +93,11 @@ StudyReport studyReport(const StudyStore& store, const MetricOptions& options) {
 }
 
 std::string reportTable(const StudyReport& report) {
-  std::string out = "study: " + std::to_string(report.participants) + " participants, " +
-                    std::to_string(report.finished) + " finished sessions";
+  const auto count = [](int n, const char* what) {
+    return std::to_string(n) + " " + what + (n == 1 ? "" : "s");
+  };
+  std::string out = "study: " + count(report.participants, "participant") + ", " +
+                    count(report.finished, "finished session");
   if (report.unfinished) out += ", " + std::to_string(report.unfinished) + " unfinished (left out)";
   if (report.practice) out += ", " + std::to_string(report.practice) + " practice (left out)";
   out += "\n\n";

@@ -1,8 +1,10 @@
 // Replays a session's interpretations: every interpret event carries the
 // sketch the client sent to /api/interpret (data.sketch), the query it used
 // (data.query: {"fit": bool, "alternatives": n}, optional) and the answer it
-// received (data.result). The sketch is interpreted again and the 24 joint
-// positions of the new answer are compared with the recorded ones.
+// received (data.result), and optionally the model that answered
+// (data.model, the "model" of /api/health). The sketch is interpreted again
+// and the 24 joint positions of the new answer are compared with the
+// recorded ones; only the same model can be expected to reproduce them.
 //
 // The study module does not link the interpreter (libtorch); the caller
 // passes the function that interprets, e.g. Interpreter + resultToJson.
@@ -29,6 +31,7 @@ struct ReplayStep {
   double max_joint_error = 0;    // metres: largest distance of a joint between recorded and replayed
   bool reproduced = false;       // max_joint_error <= tolerance
   std::string error;             // non-empty if the sketch could not be interpreted again
+  std::string recorded_model;    // data.model, if the client recorded it
 };
 
 struct ReplayResult {
