@@ -104,6 +104,8 @@ class App {
   private storageKey = STORAGE_KEY;
   private lastTurn: { axis: Vec3; angle: number } | null = null;
   private viewTimer = 0;
+  /** the interpreter's name from /api/health (recorded with the study's interpretations) */
+  private serverModel: string | null = null;
   readonly hook: TestHook;
 
   constructor() {
@@ -446,6 +448,7 @@ class App {
     this.record("interpret", {
       sketch: sent,
       query: INTERPRET_QUERY,
+      ...(this.serverModel ? { model: this.serverModel } : {}),
       result: response,
       strokes: strokeIds.length,
       ms: Math.round(ms * 10) / 10,
@@ -637,6 +640,7 @@ class App {
     }
     this.cancelInterpret();
     this.select(null);
+    if (!this.serverModel) void this.checkHealth();
     this.storageKey = STUDY_TASK_KEY;
     this.lockedShape = { ...shape };
     let restored: Snapshot | null = null;
@@ -751,7 +755,8 @@ class App {
     clearTimeout(this.healthTimer);
     let ok = true;
     try {
-      await this.api.health(AbortSignal.timeout(5000));
+      const health = await this.api.health(AbortSignal.timeout(5000));
+      if (typeof health.model === "string") this.serverModel = health.model;
     } catch (error) {
       // Refused or dropped connections mean the server is gone; a slow
       // answer (a timeout) only that it is busy.

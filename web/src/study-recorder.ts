@@ -18,7 +18,6 @@ export const MAX_BATCH_BYTES = 1_500_000;
 const SEND_TIMEOUT_MS = 20_000;
 const RETRY_MIN_MS = 500;
 const RETRY_MAX_MS = 8_000;
-const RETRY_FINAL_MS = 15_000;
 
 export interface Batch {
   seq: number;
@@ -58,6 +57,22 @@ export interface RecorderStatus {
 
 export function newRecorderState(session: number): RecorderState {
   return { session, nextSeq: 1, outbox: [], pending: [], recorded: 0, acked: 0, lastAckedSeq: 0, lastT: 0 };
+}
+
+/**
+ * Brings a saved state in line with the session on the server after a
+ * reload (its `last_seq`): batches the server already has are dropped from
+ * the outbox (their answer was lost, or the state was saved before it came),
+ * and if the saved state is older than the server's log (a save that
+ * failed) the next batch follows the server's last one, so nothing is sent
+ * under a number that is taken.
+ */
+export function reconcileWithServer(state: RecorderState, lastSeq: number): void {
+  const stored = state.outbox.filter((b) => b.seq <= lastSeq);
+  state.outbox = state.outbox.filter((b) => b.seq > lastSeq);
+  state.acked += stored.reduce((n, b) => n + b.events.length, 0);
+  state.lastAckedSeq = Math.max(state.lastAckedSeq, lastSeq);
+  if (state.nextSeq <= lastSeq) state.nextSeq = lastSeq + 1;
 }
 
 export interface RecorderOptions {
@@ -139,7 +154,7 @@ export class StudyRecorder {
     this.force = true;
     const done = new Promise<void>((resolve, reject) => this.waiters.push({ resolve, reject }));
     if (this.stopped) this.start();
-    this.retryAt = Math.min(this.retryAt, Date.now());
+    this.retryAt = 0;
     this.pump();
     this.settle();
     return done;
@@ -193,6 +208,7 @@ export class StudyRecorder {
       }
       this.cut();
     }
+    if (this.retryAt === Infinity) return; // refused: until retryNow() or flush()
     const wait = this.retryAt - Date.now();
     if (wait > 0) {
       clearTimeout(this.retryTimer);
@@ -227,9 +243,15 @@ export class StudyRecorder {
       this.failures++;
       this.transient = isTransient(error);
       this.error = (error as Error).message || String(error);
-      const backoff = this.transient ? Math.min(RETRY_MAX_MS, RETRY_MIN_MS * 2 ** (this.failures - 1)) : RETRY_FINAL_MS;
-      this.retryAt = Date.now() + backoff;
-      if (!this.transient) this.rejectWaiters(new Error(`the server refused events: ${this.error}`));
+      if (this.transient) {
+        this.retryAt = Date.now() + Math.min(RETRY_MAX_MS, RETRY_MIN_MS * 2 ** (this.failures - 1));
+      } else {
+        // Refused (4xx): the same batch would be refused again. Wait for
+        // retryNow() or flush() (docs/study.md: log it, do not loop).
+        this.retryAt = Infinity;
+        console.warn(`study: the server refused batch ${batch.seq}: ${this.error}`);
+        this.rejectWaiters(new Error(`the server refused events: ${this.error}`));
+      }
     } finally {
       this.sending = false;
       this.notify();

@@ -24,7 +24,13 @@ import {
   type StudyMode,
   type StudyPlan,
 } from "./study-api";
-import { StudyRecorder, newRecorderState, type RecorderState, type RecorderStatus } from "./study-recorder";
+import {
+  StudyRecorder,
+  newRecorderState,
+  reconcileWithServer,
+  type RecorderState,
+  type RecorderStatus,
+} from "./study-recorder";
 import { renderReference } from "./study-reference";
 import { byTestId, toast } from "./ui";
 
@@ -249,6 +255,19 @@ export class Study {
     this.plan = await this.fetchPlanPatiently();
     if (!this.plan) return;
     if (this.run && (saved.phase === "task" || saved.phase === "saving")) {
+      // What the server has of the session (when it can be asked).
+      try {
+        const s = await this.client.session(this.run.session);
+        if (this.recorder) reconcileWithServer(this.recorder, s.last_seq);
+        if (s.finished && s.metrics) {
+          this.recorder = null;
+          this.result = s.metrics;
+          this.setPhase("result");
+          return;
+        }
+      } catch {
+        // unreachable: carry on with what was saved; the recorder retries
+      }
       this.host.beginTask(this.plan.shape, true);
       if (this.recorder) this.startRecorder();
       void this.loadReference();
