@@ -20,6 +20,10 @@ class EvalCommand : public Command {
     sub->add_option("--sheet", sheet_, "Also draw test sketches next to their predicted and true mannequins (PNG)");
     sub->add_option("--sheet-count", sheet_count_, "Rows of the sheet")->capture_default_str();
     sub->add_option("--prior-weight", options_.prior_weight, "Fitting: pull towards the lifted pose")->capture_default_str();
+    sub->add_option("--sign-confidence", options_.sign_confidence,
+                    "Fitting: flip a limb to the side the network believes with more than this (1 never flips)")
+        ->capture_default_str()
+        ->check(CLI::Range(0.5, 1.0));
     sub->add_flag("--no-fit", no_fit_, "Skip the 2D fitting step");
     return sub;
   }
