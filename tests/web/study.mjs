@@ -423,7 +423,13 @@ async function sketchTask(page, n, url) {
     'sketch: the strokes drawn before the reload are back',
     `${await hook(page, () => window.__mannequin.strokeCount())} of ${half}`,
   );
-  check((await timerSeconds(page)) >= timeBefore, 'sketch: the clock did not start over');
+  // (it goes on from the last recorded action: the reload itself does not count)
+  const timeAfter = await timerSeconds(page);
+  check(
+    timeAfter >= timeBefore - 2 && timeBefore >= 3,
+    'sketch: the clock did not start over',
+    `${timeBefore} s before, ${timeAfter} s after the reload`,
+  );
   await waitFor(page, () => window.__mannequin.meshReady, null, 30_000, 'sketch: the mannequin is back');
   for (let i = half; i < total; i++) {
     await drawWithMouse(page, (await strokesOnPaper(page))[i]);

@@ -66,6 +66,8 @@ export interface StudySessionJson {
   events: number;
   batches: number;
   last_seq: number;
+  /** the largest stored event t, ms (servers before it answer without) */
+  last_t?: number;
   metrics: SessionMetricsJson | null;
   [key: string]: unknown;
 }

@@ -256,9 +256,11 @@ export class Study {
     if (!this.plan) return;
     if (this.run && (saved.phase === "task" || saved.phase === "saving")) {
       // What the server has of the session (when it can be asked).
+      let serverT = 0;
       try {
         const s = await this.client.session(this.run.session);
         if (this.recorder) reconcileWithServer(this.recorder, s.last_seq);
+        if (typeof s.last_t === "number" && Number.isFinite(s.last_t)) serverT = s.last_t;
         if (s.finished && s.metrics) {
           this.recorder = null;
           this.result = s.metrics;
@@ -267,6 +269,13 @@ export class Study {
         }
       } catch {
         // unreachable: carry on with what was saved; the recorder retries
+      }
+      if (saved.phase === "task") {
+        // The clock goes on from the last recorded action: the time the page
+        // was away (a reload, a crashed tab) is not time spent on the task.
+        const lastT = Math.max(this.recorder?.lastT ?? 0, serverT);
+        this.run.startedAt = performance.timeOrigin + performance.now() - lastT;
+        if (this.recorder) this.recorder.lastT = lastT;
       }
       this.host.beginTask(this.plan.shape, true);
       if (this.recorder) this.startRecorder();
