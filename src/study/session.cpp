@@ -24,6 +24,7 @@ nlohmann::json sessionToJson(const Session& s) {
           {"events", s.event_count},
           {"batches", s.batch_count},
           {"last_seq", s.last_seq},
+          {"last_t", s.last_t},
           {"reference_pose", s.reference_pose},
           {"pose", s.final_pose ? *s.final_pose : json(nullptr)},
           {"metrics", s.metrics ? *s.metrics : json(nullptr)}};

@@ -165,7 +165,8 @@ constexpr const char* kSessionColumns =
     "s.final_pose, s.metrics, "
     "(SELECT COUNT(*) FROM events e WHERE e.session = s.id), "
     "(SELECT COUNT(*) FROM batches b WHERE b.session = s.id), "
-    "(SELECT COALESCE(MAX(seq), 0) FROM batches b WHERE b.session = s.id) "
+    "(SELECT COALESCE(MAX(seq), 0) FROM batches b WHERE b.session = s.id), "
+    "(SELECT COALESCE(MAX(t), 0) FROM events e WHERE e.session = s.id) "
     "FROM sessions s";
 
 Session readSession(const Statement& q) {
@@ -183,6 +184,7 @@ Session readSession(const Statement& q) {
   s.event_count = q.integer(10);
   s.batch_count = q.integer(11);
   s.last_seq = q.integer(12);
+  s.last_t = q.real(13);
   return s;
 }
 

@@ -219,6 +219,8 @@ TEST_F(StudyApiTest, AScriptedStudyGivesTheExpectedTableRows) {
   const json m = get(sessionPath(manual));
   EXPECT_EQ(m["events"], 6);
   EXPECT_EQ(m["batches"], 2);
+  EXPECT_EQ(m["last_seq"], 2);
+  EXPECT_EQ(m["last_t"], 12000);
   EXPECT_EQ(m["participant"], "P01");
   EXPECT_EQ(m["mode"], "manual");
   EXPECT_TRUE(m["finished"].is_string());

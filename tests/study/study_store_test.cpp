@@ -79,6 +79,7 @@ TEST_F(StudyStoreTest, ABatchSentTwiceIsStoredOnce) {
   EXPECT_EQ(store.session(id)->event_count, 5);
   EXPECT_EQ(store.session(id)->batch_count, 2);
   EXPECT_EQ(store.session(id)->last_seq, 2);
+  EXPECT_DOUBLE_EQ(store.session(id)->last_t, 110);
   // In recorded order, with their batch and place.
   EXPECT_EQ(events[3].seq, 2);
   EXPECT_EQ(events[3].index, 0);

@@ -73,6 +73,7 @@ struct Session {
   std::int64_t event_count = 0;
   std::int64_t batch_count = 0;
   std::int64_t last_seq = 0;  // 0: no batch yet
+  double last_t = 0;          // the largest stored event t (ms); a resumed page's clock goes on from here
 };
 
 // The session as GET /api/study/sessions/{id} answers it (docs/study.md).
