@@ -15,183 +15,29 @@
 // session, reloads the page, stops the server and checks the banner, and
 // looks at the page on a tablet held upright. Screenshots go to --artifacts.
 // Prints one line per check and "N passed, M failed"; exits 1 on a failure.
-import { spawn } from 'node:child_process';
-import { existsSync, mkdirSync, readFileSync, writeFileSync, copyFileSync } from 'node:fs';
+import { readFileSync, writeFileSync, copyFileSync } from 'node:fs';
 import { createRequire } from 'node:module';
-import net from 'node:net';
 import path from 'node:path';
-import { fileURLToPath } from 'node:url';
 
 import { figureStrokes } from './figure.mjs';
-
-const here = path.dirname(fileURLToPath(import.meta.url));
-const root = path.resolve(here, '../..');
+import * as harness from './harness.mjs';
+import { check, dist, drawWithMouse, drawWithPen, drawWithTouch, hook, sleep, waitFor } from './harness.mjs';
 
 // ---- arguments -----------------------------------------------------------
-const args = {};
-for (let i = 2; i < process.argv.length; i++) {
-  const a = process.argv[i];
-  if (!a.startsWith('--')) throw new Error(`unexpected argument ${a}`);
-  args[a.slice(2)] = process.argv[++i];
-}
-const bin = args.bin && path.resolve(args.bin);
-const webDir = args.web && path.resolve(args.web);
-const model = path.resolve(args.model ?? path.join(root, 'models/interpreter.pt'));
-const artifacts = path.resolve(args.artifacts ?? path.join(root, 'build/test-artifacts/web'));
-const chromiumPath = args.chromium ?? '/usr/bin/chromium';
-mkdirSync(artifacts, { recursive: true });
+const args = harness.parseArgs();
+const { bin, webDir, model, artifacts, chromiumPath } = harness.commonOptions(args, 'build/test-artifacts/web');
 if (!args.url && (!bin || !webDir)) {
   console.error('usage: node e2e.mjs --bin BIN --web DIR [--model FILE] [--artifacts DIR] [--url URL]');
   process.exit(2);
 }
 
-const requireWeb = createRequire(path.join(root, 'web/package.json'));
-const requireTools = createRequire(path.join(root, 'tools/node/package.json'));
-const { chromium } = requireWeb('playwright-core');
+const requireTools = createRequire(path.join(harness.root, 'tools/node/package.json'));
 const validator = requireTools('gltf-validator');
 
-// ---- reporting -----------------------------------------------------------
-let passed = 0;
-let failed = 0;
-function check(ok, what, detail = '') {
-  if (ok) passed++;
-  else failed++;
-  console.log(`${ok ? 'ok' : 'not ok'} - ${what}${detail ? ` (${detail})` : ''}`);
-  return ok;
-}
-const dist = (a, b) => Math.hypot(...a.map((v, i) => v - b[i]));
 const fmt = (v) => `[${v.map((x) => x.toFixed(3)).join(', ')}]`;
-const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
-
-// ---- the server ----------------------------------------------------------
-function freePort() {
-  return new Promise((resolve, reject) => {
-    const s = net.createServer();
-    s.once('error', reject);
-    s.listen(0, '127.0.0.1', () => {
-      const { port } = s.address();
-      s.close(() => resolve(port));
-    });
-  });
-}
-
-let server = null;
-const serverLog = [];
-async function startServer(port) {
-  const child = spawn(
-    bin,
-    ['serve', '--host', '127.0.0.1', '--port', String(port), '--model', model, '--web', webDir, '--threads', '2'],
-    {
-      stdio: ['ignore', 'pipe', 'pipe'],
-    },
-  );
-  server = child;
-  const url = await new Promise((resolve, reject) => {
-    const timer = setTimeout(
-      () => reject(new Error('the server printed no "Listening on" line within 120 s')),
-      120_000,
-    );
-    let buffer = '';
-    const onData = (chunk) => {
-      const text = chunk.toString();
-      serverLog.push(text);
-      buffer += text;
-      const m = buffer.match(/Listening on (http:\/\/\S+)/);
-      if (m) {
-        clearTimeout(timer);
-        resolve(m[1].endsWith('/') ? m[1] : `${m[1]}/`);
-      }
-    };
-    child.stdout.on('data', onData);
-    child.stderr.on('data', onData);
-    child.once('exit', (code) => {
-      clearTimeout(timer);
-      reject(new Error(`the server exited with code ${code} before listening:\n${serverLog.join('')}`));
-    });
-    child.once('error', (error) => {
-      clearTimeout(timer);
-      reject(new Error(`the server could not be started (${bin}): ${error.message}`));
-    });
-  });
-  child.removeAllListeners('exit');
-  child.removeAllListeners('error');
-  child.on('error', (error) => serverLog.push(`server process error: ${error.message}\n`));
-  child.on('exit', () => {
-    if (server === child) server = null;
-  });
-  return url;
-}
-
-async function stopServer() {
-  const child = server;
-  if (!child) return;
-  server = null;
-  const exited = new Promise((r) => child.once('exit', r));
-  child.kill('SIGTERM');
-  await Promise.race([exited, sleep(10_000)]);
-  if (child.exitCode === null && child.signalCode === null) child.kill('SIGKILL');
-}
+const server = new harness.MannequinServer({ bin, model, webDir });
 
 // ---- the page ------------------------------------------------------------
-const LAUNCH_ARGS = [
-  '--headless',
-  '--no-sandbox',
-  '--disable-gpu',
-  '--disable-background-networking',
-  '--disable-component-update',
-  '--disable-sync',
-  '--no-first-run',
-  '--disable-quic',
-];
-
-const hook = (page, expr, ...a) => page.evaluate(expr, ...a);
-
-/** Draws strokes with the mouse: down, one move per point, up. */
-async function drawWithMouse(page, points) {
-  await page.mouse.move(points[0][0], points[0][1]);
-  await page.mouse.down();
-  for (const [x, y] of points.slice(1)) await page.mouse.move(x, y);
-  await page.mouse.up();
-}
-
-/** Draws a stroke with a pen (pointerType "pen", varying pressure) by dispatching pointer events. */
-async function drawWithPen(page, points) {
-  await page.evaluate((pts) => {
-    const canvas = document.querySelector('[data-testid="sketch-canvas"]');
-    const base = { pointerId: 7, pointerType: 'pen', isPrimary: true, bubbles: true, cancelable: true, composed: true };
-    const at = (i) => ({
-      ...base,
-      clientX: pts[i][0],
-      clientY: pts[i][1],
-      pressure: 0.3 + 0.5 * Math.sin((Math.PI * i) / (pts.length - 1 || 1)),
-    });
-    canvas.dispatchEvent(new PointerEvent('pointerdown', { ...at(0), button: 0, buttons: 1 }));
-    for (let i = 1; i < pts.length; i++)
-      canvas.dispatchEvent(new PointerEvent('pointermove', { ...at(i), button: -1, buttons: 1 }));
-    canvas.dispatchEvent(new PointerEvent('pointerup', { ...at(pts.length - 1), button: 0, buttons: 0, pressure: 0 }));
-  }, points);
-}
-
-/** Draws a stroke with a finger through the DevTools protocol (real touch input). */
-async function drawWithTouch(cdp, points) {
-  const tp = ([x, y]) => [{ x, y, id: 1, radiusX: 2, radiusY: 2, force: 0.5 }];
-  await cdp.send('Input.dispatchTouchEvent', { type: 'touchStart', touchPoints: tp(points[0]) });
-  for (const p of points.slice(1))
-    await cdp.send('Input.dispatchTouchEvent', { type: 'touchMove', touchPoints: tp(p) });
-  await cdp.send('Input.dispatchTouchEvent', { type: 'touchEnd', touchPoints: [] });
-}
-
-async function waitFor(page, fn, arg, timeout, what) {
-  try {
-    await page.waitForFunction(fn, arg, { timeout, polling: 100 });
-    check(true, what);
-    return true;
-  } catch {
-    check(false, what, `not within ${timeout / 1000} s`);
-    return false;
-  }
-}
-
 async function download(page, clickTestId, saveAs) {
   const [dl] = await Promise.all([
     page.waitForEvent('download', { timeout: 20_000 }),
@@ -231,30 +77,16 @@ function hexRgb(hex) {
 
 // ---- the test ------------------------------------------------------------
 async function main() {
-  const port = args.url ? null : await freePort();
-  const url = args.url ?? (await startServer(port));
+  const port = args.url ? null : await harness.freePort();
+  const url = args.url ?? (await server.start(port));
   check(true, `server listening at ${url}`);
 
-  const browser = await chromium.launch({ executablePath: chromiumPath, args: LAUNCH_ARGS });
+  const browser = await harness.launchChromium(chromiumPath);
   const pageErrors = [];
   try {
     const context = await browser.newContext({ viewport: { width: 1280, height: 800 }, acceptDownloads: true });
-    const page = await context.newPage();
-    page.on('pageerror', (e) => pageErrors.push(e.message));
-    page.on('console', (m) => {
-      if (m.type() === 'error' && !/Failed to load resource/.test(m.text())) pageErrors.push(`console: ${m.text()}`);
-    });
-    await page.goto(url);
-    if (
-      !(await waitFor(
-        page,
-        () => window.__mannequin?.ready && window.__mannequin?.meshReady,
-        null,
-        30_000,
-        'page ready with the mannequin mesh',
-      ))
-    )
-      return;
+    const { page, ready } = await harness.openApp(context, url, pageErrors, /Failed to load resource/);
+    if (!ready) return;
 
     for (const id of [
       'sketch-canvas',
@@ -283,19 +115,9 @@ async function main() {
 
     // -- draw the figure, stroke by stroke --
     // Each stroke is placed on the paper as it is on screen at that moment.
-    const strokesOnPaper = async () => {
-      const r = await page.$eval('[data-testid="paper"]', (el) => el.getBoundingClientRect().toJSON());
-      const margin = 0.08;
-      return figureStrokes({
-        x: r.left + r.width * margin,
-        y: r.top + r.height * margin,
-        width: r.width * (1 - 2 * margin),
-        height: r.height * (1 - 2 * margin),
-      });
-    };
-    const strokes = await strokesOnPaper();
+    const strokes = await harness.strokesOnPaper(page);
     for (let i = 0; i < strokes.length; i++) {
-      const stroke = (await strokesOnPaper())[i];
+      const stroke = (await harness.strokesOnPaper(page))[i];
       if (i < 3)
         await drawWithPen(page, stroke); // the head with a pen
       else await drawWithMouse(page, stroke);
@@ -388,15 +210,7 @@ async function main() {
     );
     const h = await hook(page, () => window.__mannequin.handleScreen('right_wrist'));
     const target = [h[0] - 70, h[1] - 110];
-    await page.mouse.move(h[0], h[1]);
-    await page.mouse.down();
-    const steps = 24;
-    for (let k = 1; k <= steps; k++) {
-      await page.mouse.move(h[0] + ((target[0] - h[0]) * k) / steps, h[1] + ((target[1] - h[1]) * k) / steps);
-      await sleep(16);
-    }
-    await sleep(50);
-    await page.mouse.up();
+    await harness.dragMouse(page, h, target, 24);
     const after = await hook(page, () => window.__mannequin.jointWorld('right_wrist'));
     const onScreen = await hook(page, () => window.__mannequin.jointScreen('right_wrist'));
     const startGap = dist(h, target);
@@ -744,7 +558,7 @@ async function main() {
     // -- the server goes away --
     if (!args.url) {
       check(!(await page.isVisible('[data-testid="server-banner"]')), 'no server banner while the server runs');
-      await stopServer();
+      await server.stop();
       const banner = await waitFor(
         page,
         () => !document.querySelector('[data-testid="server-banner"]').hidden,
@@ -758,17 +572,16 @@ async function main() {
         await page.screenshot({ path: path.join(artifacts, '05-server-down.png') });
         // drawing still works offline
         await page.click('[data-testid="btn-pen"]');
-        const now = await page.$eval('[data-testid="paper"]', (el) => el.getBoundingClientRect().toJSON());
-        await drawWithMouse(page, [
-          [now.left + 20, now.top + 20],
-          [now.left + 60, now.top + 30],
-          [now.left + 90, now.top + 25],
+        await harness.drawOnPaper(page, [
+          [20, 20],
+          [60, 30],
+          [90, 25],
         ]);
         check(
           (await hook(page, () => window.__mannequin.strokeCount())) === strokes.length + 1,
           'drawing works while the server is down',
         );
-        await startServer(port);
+        await server.start(port);
         await page.click('[data-testid="btn-retry"]');
         await waitFor(
           page,
@@ -796,15 +609,10 @@ async function main() {
       deviceScaleFactor: 1,
     });
     const tpage = await tablet.newPage();
-    tpage.on('pageerror', (e) => pageErrors.push(e.message));
+    harness.watchPageErrors(tpage, pageErrors);
     await tpage.goto(url);
     await waitFor(tpage, () => window.__mannequin?.ready, null, 20_000, 'the page is ready on a tablet');
-    const boxes = await tpage.evaluate(() =>
-      ['sketch-canvas', 'viewport', 'btn-undo', 'btn-export', 'btn-help'].map((id) => {
-        const r = document.querySelector(`[data-testid="${id}"]`).getBoundingClientRect();
-        return { id, w: r.width, h: r.height, right: r.right, bottom: r.bottom };
-      }),
-    );
+    const boxes = await harness.testIdBoxes(tpage, ['sketch-canvas', 'viewport', 'btn-undo', 'btn-export', 'btn-help']);
     const fits = boxes.every((b) => b.right <= 800 + 0.5 && b.bottom <= 1280 + 0.5 && b.w > 0);
     check(
       fits,
@@ -847,13 +655,4 @@ async function main() {
   check(pageErrors.length === 0, 'no errors in the page', pageErrors.slice(0, 3).join(' | '));
 }
 
-try {
-  await main();
-} catch (error) {
-  check(false, 'the test ran to the end', error.stack ?? String(error));
-} finally {
-  await stopServer();
-  writeFileSync(path.join(artifacts, 'server.log'), serverLog.join(''));
-}
-console.log(`${passed} passed, ${failed} failed`);
-process.exit(failed === 0 && passed > 0 ? 0 : 1);
+await harness.runTest(main, { server, artifacts });

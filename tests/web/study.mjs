@@ -21,34 +21,18 @@
 // reproduces the sketch session's interpretations. Screenshots, the report
 // and the server log go to --artifacts.
 // Prints one line per check and "N passed, M failed"; exits 1 on a failure.
-import { spawn, spawnSync } from 'node:child_process';
-import { mkdirSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
-import { createRequire } from 'node:module';
-import net from 'node:net';
+import { spawnSync } from 'node:child_process';
+import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import { fileURLToPath } from 'node:url';
 
-import { figureStrokes } from './figure.mjs';
-
-const here = path.dirname(fileURLToPath(import.meta.url));
-const root = path.resolve(here, '../..');
+import * as harness from './harness.mjs';
+import { check, dist, drawWithMouse, hook, sleep, waitFor } from './harness.mjs';
 
 // ---- arguments -----------------------------------------------------------
-const args = {};
-for (let i = 2; i < process.argv.length; i++) {
-  const a = process.argv[i];
-  if (!a.startsWith('--')) throw new Error(`unexpected argument ${a}`);
-  if (a === '--keep') args.keep = true;
-  else args[a.slice(2)] = process.argv[++i];
-}
-const bin = args.bin && path.resolve(args.bin);
-const webDir = args.web && path.resolve(args.web);
-const model = path.resolve(args.model ?? path.join(root, 'models/interpreter.pt'));
-const artifacts = path.resolve(args.artifacts ?? path.join(root, 'build/test-artifacts/web-study'));
-const chromiumPath = args.chromium ?? '/usr/bin/chromium';
+const args = harness.parseArgs(['keep']);
+const { bin, webDir, model, artifacts, chromiumPath } = harness.commonOptions(args, 'build/test-artifacts/web-study');
 const participant = args.participant ?? 'E2E-01';
-mkdirSync(artifacts, { recursive: true });
 if (!args.url && (!bin || !webDir)) {
   console.error(
     'usage: node study.mjs --bin BIN --web DIR [--model FILE] [--artifacts DIR] [--participant ID] [--keep]\n' +
@@ -58,103 +42,9 @@ if (!args.url && (!bin || !webDir)) {
 }
 const tmp = mkdtempSync(path.join(os.tmpdir(), 'mannequin-study-e2e-'));
 const db = args.url ? args.db && path.resolve(args.db) : path.join(tmp, 'study.db');
+const server = new harness.MannequinServer({ bin, model, webDir, extraArgs: ['--study-db', db] });
 
-const requireWeb = createRequire(path.join(root, 'web/package.json'));
-const { chromium } = requireWeb('playwright-core');
-
-// ---- reporting -----------------------------------------------------------
-let passed = 0;
-let failed = 0;
-function check(ok, what, detail = '') {
-  if (ok) passed++;
-  else failed++;
-  console.log(`${ok ? 'ok' : 'not ok'} - ${what}${detail ? ` (${detail})` : ''}`);
-  return ok;
-}
-const dist = (a, b) => Math.hypot(...a.map((v, i) => v - b[i]));
-const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
-
-// ---- the server ----------------------------------------------------------
-function freePort() {
-  return new Promise((resolve, reject) => {
-    const s = net.createServer();
-    s.once('error', reject);
-    s.listen(0, '127.0.0.1', () => {
-      const { port } = s.address();
-      s.close(() => resolve(port));
-    });
-  });
-}
-
-let server = null;
-const serverLog = [];
-async function startServer(port) {
-  const child = spawn(
-    bin,
-    [
-      'serve',
-      '--host',
-      '127.0.0.1',
-      '--port',
-      String(port),
-      '--model',
-      model,
-      '--web',
-      webDir,
-      '--threads',
-      '2',
-      '--study-db',
-      db,
-    ],
-    { stdio: ['ignore', 'pipe', 'pipe'] },
-  );
-  server = child;
-  const url = await new Promise((resolve, reject) => {
-    const timer = setTimeout(
-      () => reject(new Error('the server printed no "Listening on" line within 120 s')),
-      120_000,
-    );
-    let buffer = '';
-    const onData = (chunk) => {
-      const text = chunk.toString();
-      serverLog.push(text);
-      buffer += text;
-      const m = buffer.match(/Listening on (http:\/\/\S+)/);
-      if (m) {
-        clearTimeout(timer);
-        resolve(m[1].endsWith('/') ? m[1] : `${m[1]}/`);
-      }
-    };
-    child.stdout.on('data', onData);
-    child.stderr.on('data', onData);
-    child.once('exit', (code) => {
-      clearTimeout(timer);
-      reject(new Error(`the server exited with code ${code} before listening:\n${serverLog.join('')}`));
-    });
-    child.once('error', (error) => {
-      clearTimeout(timer);
-      reject(new Error(`the server could not be started (${bin}): ${error.message}`));
-    });
-  });
-  child.removeAllListeners('exit');
-  child.removeAllListeners('error');
-  child.on('error', (error) => serverLog.push(`server process error: ${error.message}\n`));
-  child.on('exit', () => {
-    if (server === child) server = null;
-  });
-  return url;
-}
-
-async function stopServer() {
-  const child = server;
-  if (!child) return;
-  server = null;
-  const exited = new Promise((r) => child.once('exit', r));
-  child.kill('SIGTERM');
-  await Promise.race([exited, sleep(10_000)]);
-  if (child.exitCode === null && child.signalCode === null) child.kill('SIGKILL');
-}
-
+// ---- the server's answers ------------------------------------------------
 async function getJson(url) {
   const r = await fetch(url, { cache: 'no-store' });
   return { status: r.status, body: await r.json().catch(() => null) };
@@ -167,37 +57,7 @@ function cli(...cliArgs) {
 }
 
 // ---- the page ------------------------------------------------------------
-const LAUNCH_ARGS = [
-  '--headless',
-  '--no-sandbox',
-  '--disable-gpu',
-  '--disable-background-networking',
-  '--disable-component-update',
-  '--disable-sync',
-  '--no-first-run',
-  '--disable-quic',
-];
-
-const hook = (page, expr, ...a) => page.evaluate(expr, ...a);
 const study = (page) => page.evaluate(() => window.__mannequin.study());
-
-async function drawWithMouse(page, points) {
-  await page.mouse.move(points[0][0], points[0][1]);
-  await page.mouse.down();
-  for (const [x, y] of points.slice(1)) await page.mouse.move(x, y);
-  await page.mouse.up();
-}
-
-async function waitFor(page, fn, arg, timeout, what) {
-  try {
-    await page.waitForFunction(fn, arg, { timeout, polling: 100 });
-    check(true, what);
-    return true;
-  } catch {
-    check(false, what, `not within ${timeout / 1000} s`);
-    return false;
-  }
-}
 
 const visible = (page, id) => page.isVisible(`[data-testid="${id}"]`);
 const click = (page, id) => page.click(`[data-testid="${id}"]`);
@@ -208,18 +68,6 @@ async function timerSeconds(page) {
   const text = (await page.textContent('[data-testid="study-timer"]')) ?? '';
   const m = text.match(/(\d+):(\d+)/);
   return m ? Number(m[1]) * 60 + Number(m[2]) : NaN;
-}
-
-/** The figure's strokes placed on the paper as it is on screen now. */
-async function strokesOnPaper(page) {
-  const r = await page.$eval('[data-testid="paper"]', (el) => el.getBoundingClientRect().toJSON());
-  const margin = 0.08;
-  return figureStrokes({
-    x: r.left + r.width * margin,
-    y: r.top + r.height * margin,
-    width: r.width * (1 - 2 * margin),
-    height: r.height * (1 - 2 * margin),
-  });
 }
 
 /** Begins the current task from its intro dialog; returns the hook's state once it runs. */
@@ -290,11 +138,10 @@ async function manualTask(page, n) {
   check((await hook(page, () => window.__mannequin.strokeCount())) === 0, 'manual: the sketch is empty');
 
   // a stroke on the locked sketch does nothing
-  const paper = await page.$eval('[data-testid="paper"]', (el) => el.getBoundingClientRect().toJSON());
-  await drawWithMouse(page, [
-    [paper.left + 60, paper.top + 60],
-    [paper.left + 120, paper.top + 90],
-    [paper.left + 160, paper.top + 160],
+  await harness.drawOnPaper(page, [
+    [60, 60],
+    [120, 90],
+    [160, 160],
   ]);
   check(
     (await hook(page, () => window.__mannequin.strokeCount())) === 0,
@@ -322,14 +169,7 @@ async function manualTask(page, n) {
   // drag the right hand out and up
   const h = await hook(page, () => window.__mannequin.handleScreen('right_wrist'));
   const target = [h[0] - 40, h[1] - 120];
-  await page.mouse.move(h[0], h[1]);
-  await page.mouse.down();
-  for (let k = 1; k <= 20; k++) {
-    await page.mouse.move(h[0] + ((target[0] - h[0]) * k) / 20, h[1] + ((target[1] - h[1]) * k) / 20);
-    await sleep(16);
-  }
-  await sleep(50);
-  await page.mouse.up();
+  await harness.dragMouse(page, h, target, 20);
   const right1 = await hook(page, () => window.__mannequin.jointWorld('right_wrist'));
   check(
     right1[1] > right0[1] + 0.1,
@@ -397,10 +237,10 @@ async function sketchTask(page, n, url) {
     'sketch: the mannequin starts in the T-pose',
   );
 
-  const total = (await strokesOnPaper(page)).length;
+  const total = (await harness.strokesOnPaper(page)).length;
   const half = Math.floor(total / 2);
   for (let i = 0; i < half; i++) {
-    await drawWithMouse(page, (await strokesOnPaper(page))[i]);
+    await drawWithMouse(page, (await harness.strokesOnPaper(page))[i]);
     await sleep(i % 6 === 5 ? 400 : 40);
   }
   // A reload in mid-task: the same session, the sketch and the clock carry on.
@@ -432,7 +272,7 @@ async function sketchTask(page, n, url) {
   );
   await waitFor(page, () => window.__mannequin.meshReady, null, 30_000, 'sketch: the mannequin is back');
   for (let i = half; i < total; i++) {
-    await drawWithMouse(page, (await strokesOnPaper(page))[i]);
+    await drawWithMouse(page, (await harness.strokesOnPaper(page))[i]);
     await sleep(i % 6 === 5 ? 400 : 40);
   }
   await waitFor(
@@ -453,13 +293,7 @@ async function sketchTask(page, n, url) {
   // then refine: drag the hanging hand a little
   const h = await hook(page, () => window.__mannequin.handleScreen('right_wrist'));
   const r0 = await hook(page, () => window.__mannequin.jointWorld('right_wrist'));
-  await page.mouse.move(h[0], h[1]);
-  await page.mouse.down();
-  for (let k = 1; k <= 12; k++) {
-    await page.mouse.move(h[0] - 4 * k, h[1] - 5 * k);
-    await sleep(16);
-  }
-  await page.mouse.up();
+  await harness.dragMouse(page, h, [h[0] - 48, h[1] - 60], 12, 0);
   const r1 = await hook(page, () => window.__mannequin.jointWorld('right_wrist'));
   check(
     dist(r0, r1) > 0.03,
@@ -482,40 +316,33 @@ async function sketchTask(page, n, url) {
 
 // ---- the test ------------------------------------------------------------
 async function main() {
-  const url = args.url ? (args.url.endsWith('/') ? args.url : `${args.url}/`) : await startServer(await freePort());
+  const url = args.url
+    ? args.url.endsWith('/')
+      ? args.url
+      : `${args.url}/`
+    : await server.start(await harness.freePort());
   check(true, `server listening at ${url} with --study-db ${db ?? '(its own)'}`);
   const status = await getJson(`${url}api/study`);
   check(status.status === 200 && status.body?.enabled === true, 'GET /api/study: study mode is on');
 
-  const browser = await chromium.launch({ executablePath: chromiumPath, args: LAUNCH_ARGS });
+  const browser = await harness.launchChromium(chromiumPath);
   const pageErrors = [];
   const done = [];
   try {
     const context = await browser.newContext({ viewport: { width: 1280, height: 800 } });
-    const page = await context.newPage();
-    page.on('pageerror', (e) => pageErrors.push(e.message));
-    page.on('console', (m) => {
-      if (m.type() === 'error' && !/Failed to load resource|ERR_CONNECTION_REFUSED/.test(m.text()))
-        pageErrors.push(`console: ${m.text()}`);
-    });
-    await page.goto(url);
-    if (
-      !(await waitFor(
-        page,
-        () => window.__mannequin?.ready && window.__mannequin?.meshReady,
-        null,
-        30_000,
-        'page ready with the mannequin mesh',
-      ))
-    )
-      return;
+    const { page, ready } = await harness.openApp(
+      context,
+      url,
+      pageErrors,
+      /Failed to load resource|ERR_CONNECTION_REFUSED/,
+    );
+    if (!ready) return;
     check(await visible(page, 'btn-study'), 'the Study button is in the toolbar');
 
     // something in the page's own session, to see it come back after the study
-    const paper = await page.$eval('[data-testid="paper"]', (el) => el.getBoundingClientRect().toJSON());
-    await drawWithMouse(page, [
-      [paper.left + 50, paper.top + 50],
-      [paper.left + 90, paper.top + 70],
+    await harness.drawOnPaper(page, [
+      [50, 50],
+      [90, 70],
     ]);
     const ownStrokes = await hook(page, () => window.__mannequin.strokeCount());
 
@@ -566,7 +393,7 @@ async function main() {
     // -- a tablet held upright: a task's bar, reference and Done fit --
     const tablet = await browser.newContext({ viewport: { width: 800, height: 1280 }, hasTouch: true });
     const tpage = await tablet.newPage();
-    tpage.on('pageerror', (e) => pageErrors.push(e.message));
+    harness.watchPageErrors(tpage, pageErrors);
     await tpage.goto(url);
     await waitFor(tpage, () => window.__mannequin?.ready, null, 30_000, 'tablet: the page is ready');
     await click(tpage, 'btn-study');
@@ -581,20 +408,15 @@ async function main() {
     );
     await click(tpage, 'study-begin');
     await waitFor(tpage, () => window.__mannequin.study()?.phase === 'task', null, 20_000, 'tablet: the task runs');
-    const boxes = await tpage.evaluate(() =>
-      [
-        'study-bar',
-        'study-timer',
-        'btn-study-done',
-        'btn-study-leave',
-        'study-reference',
-        'sketch-canvas',
-        'viewport',
-      ].map((id) => {
-        const r = document.querySelector(`[data-testid="${id}"]`).getBoundingClientRect();
-        return { id, w: r.width, h: r.height, right: r.right, bottom: r.bottom };
-      }),
-    );
+    const boxes = await harness.testIdBoxes(tpage, [
+      'study-bar',
+      'study-timer',
+      'btn-study-done',
+      'btn-study-leave',
+      'study-reference',
+      'sketch-canvas',
+      'viewport',
+    ]);
     check(
       boxes.every((b) => b.w > 0 && b.right <= 800.5 && b.bottom <= 1280.5),
       'tablet: the study bar, the reference and both panes fit on 800x1280',
@@ -709,15 +531,11 @@ async function main() {
   );
 }
 
-try {
-  await main();
-} catch (error) {
-  check(false, 'the test ran to the end', error.stack ?? String(error));
-} finally {
-  await stopServer();
-  writeFileSync(path.join(artifacts, 'server.log'), serverLog.join(''));
-  if (!args.keep) rmSync(tmp, { recursive: true, force: true });
-  else console.log(`# kept ${tmp}`);
-}
-console.log(`${passed} passed, ${failed} failed`);
-process.exit(failed === 0 && passed > 0 ? 0 : 1);
+await harness.runTest(main, {
+  server,
+  artifacts,
+  cleanup: () => {
+    if (!args.keep) rmSync(tmp, { recursive: true, force: true });
+    else console.log(`# kept ${tmp}`);
+  },
+});

@@ -4,7 +4,8 @@
 //   GET  /api/health
 // A network failure (server stopped, connection refused) is a
 // ServerUnreachable; an answer with an error status is an ApiError carrying
-// the server's {"error": "..."} message.
+// the server's {"error": "..."} message (apiRequest, which study-api.ts
+// uses too).
 
 /** The sketch JSON the server reads (docs/sketch-formats.md). */
 export interface SketchJson {
@@ -70,6 +71,37 @@ export function isAbort(error: unknown): boolean {
   return error instanceof DOMException && error.name === "AbortError";
 }
 
+/**
+ * fetch(url, init) with the errors above: a network failure or a proxy's
+ * 502/503/504 is a ServerUnreachable, another error status an ApiError with
+ * the server's message; an abort or a timeout of the caller's is rethrown
+ * as it is. Resolves to the response of a 2xx.
+ */
+export async function apiRequest(url: string, init: RequestInit): Promise<Response> {
+  let response: Response;
+  try {
+    response = await fetch(url, init);
+  } catch (error) {
+    if (isAbort(error) || (error as Error)?.name === "TimeoutError") throw error;
+    throw new ServerUnreachable(error);
+  }
+  if (!response.ok) {
+    // A proxy in front of a stopped server answers 502/503/504.
+    if (response.status === 502 || response.status === 503 || response.status === 504) {
+      throw new ServerUnreachable(new Error(`HTTP ${response.status}`));
+    }
+    let message = `HTTP ${response.status}`;
+    try {
+      const body = (await response.json()) as { error?: unknown };
+      if (typeof body.error === "string") message = body.error;
+    } catch {
+      // not JSON: keep the status
+    }
+    throw new ApiError(response.status, message);
+  }
+  return response;
+}
+
 export class ApiClient {
   private readonly base: string;
 
@@ -78,7 +110,7 @@ export class ApiClient {
   }
 
   async interpret(sketch: SketchJson, signal?: AbortSignal): Promise<InterpretResponse> {
-    const response = await this.request("/api/interpret", {
+    const response = await apiRequest(`${this.base}/api/interpret`, {
       method: "POST",
       headers: { "Content-Type": "application/json" },
       body: JSON.stringify(sketch),
@@ -88,7 +120,7 @@ export class ApiClient {
   }
 
   async exportPose(pose: object, format: ExportFormat, signal?: AbortSignal): Promise<Blob> {
-    const response = await this.request(`/api/export?format=${format}`, {
+    const response = await apiRequest(`${this.base}/api/export?format=${format}`, {
       method: "POST",
       headers: { "Content-Type": "application/json" },
       body: JSON.stringify(pose),
@@ -98,32 +130,7 @@ export class ApiClient {
   }
 
   async health(signal?: AbortSignal): Promise<HealthResponse> {
-    const response = await this.request("/api/health", { signal, cache: "no-store" });
+    const response = await apiRequest(`${this.base}/api/health`, { signal, cache: "no-store" });
     return (await response.json()) as HealthResponse;
-  }
-
-  private async request(path: string, init: RequestInit): Promise<Response> {
-    let response: Response;
-    try {
-      response = await fetch(this.base + path, init);
-    } catch (error) {
-      if (isAbort(error) || (error as Error)?.name === "TimeoutError") throw error;
-      throw new ServerUnreachable(error);
-    }
-    if (!response.ok) {
-      // A proxy in front of a stopped server answers 502/503/504.
-      if (response.status === 502 || response.status === 503 || response.status === 504) {
-        throw new ServerUnreachable(new Error(`HTTP ${response.status}`));
-      }
-      let message = `HTTP ${response.status}`;
-      try {
-        const body = (await response.json()) as { error?: unknown };
-        if (typeof body.error === "string") message = body.error;
-      } catch {
-        // not JSON: keep the status
-      }
-      throw new ApiError(response.status, message);
-    }
-    return response;
   }
 }

@@ -5,9 +5,10 @@
 //   POST /api/study/sessions/{id}/events    {"seq", "events"} -> {"acked": seq}
 //   POST /api/study/sessions/{id}/finish    {"pose"} -> the session's metrics
 //   GET  /api/study/sessions/{id}           the session ("events": how many are stored)
-// Errors as in api.ts: ServerUnreachable for a network failure (and a
-// proxy's 502/503/504), ApiError with the server's message otherwise.
-import { ApiError, isAbort, ServerUnreachable } from "./api";
+// Errors as in api.ts (its apiRequest): ServerUnreachable for a network
+// failure (and a proxy's 502/503/504), ApiError with the server's message
+// otherwise.
+import { ApiError, apiRequest, ServerUnreachable } from "./api";
 import type { ShapeJson } from "./body";
 
 export type StudyMode = "manual" | "sketch";
@@ -88,7 +89,7 @@ export class StudyClient {
   }
 
   async plan(participant: string, signal?: AbortSignal): Promise<StudyPlan> {
-    const r = await this.request(`/api/study/plan?participant=${encodeURIComponent(participant)}`, {
+    const r = await apiRequest(`${this.base}/api/study/plan?participant=${encodeURIComponent(participant)}`, {
       cache: "no-store",
       signal,
     });
@@ -119,40 +120,16 @@ export class StudyClient {
   }
 
   async session(session: number, signal?: AbortSignal): Promise<StudySessionJson> {
-    const r = await this.request(`/api/study/sessions/${session}`, { cache: "no-store", signal });
+    const r = await apiRequest(`${this.base}/api/study/sessions/${session}`, { cache: "no-store", signal });
     return (await r.json()) as StudySessionJson;
   }
 
   private post(path: string, body: unknown, signal?: AbortSignal): Promise<Response> {
-    return this.request(path, {
+    return apiRequest(this.base + path, {
       method: "POST",
       headers: { "Content-Type": "application/json" },
       body: JSON.stringify(body),
       signal,
     });
-  }
-
-  private async request(path: string, init: RequestInit): Promise<Response> {
-    let response: Response;
-    try {
-      response = await fetch(this.base + path, init);
-    } catch (error) {
-      if (isAbort(error) || (error as Error)?.name === "TimeoutError") throw error;
-      throw new ServerUnreachable(error);
-    }
-    if (!response.ok) {
-      if (response.status === 502 || response.status === 503 || response.status === 504) {
-        throw new ServerUnreachable(new Error(`HTTP ${response.status}`));
-      }
-      let message = `HTTP ${response.status}`;
-      try {
-        const body = (await response.json()) as { error?: unknown };
-        if (typeof body.error === "string") message = body.error;
-      } catch {
-        // not JSON: keep the status
-      }
-      throw new ApiError(response.status, message);
-    }
-    return response;
   }
 }

@@ -317,12 +317,7 @@ export class Study {
     try {
       this.plan = normalisePlan(await this.client.plan(participant));
     } catch (error) {
-      this.error =
-        error instanceof ServerUnreachable
-          ? "The server cannot be reached; try again when it is back."
-          : (error as Error).message;
-      this.busyMessage = null;
-      this.render();
+      this.showError(error);
       return;
     }
     this.participant = participant;
@@ -348,12 +343,7 @@ export class Study {
         await this.client.createSession({ participant: this.participant, mode: task.mode, reference: task.reference })
       ).id;
     } catch (error) {
-      this.error =
-        error instanceof ServerUnreachable
-          ? "The server cannot be reached; try again when it is back."
-          : (error as Error).message;
-      this.busyMessage = null;
-      this.render();
+      this.showError(error);
       return;
     }
     this.error = null;
@@ -422,9 +412,7 @@ export class Study {
     try {
       await rec.flush();
     } catch (error) {
-      this.error = `${(error as Error).message}. The events are kept; press Retry.`;
-      this.busyMessage = null;
-      this.render();
+      this.showError(`${(error as Error).message}. The events are kept; press Retry.`);
       return;
     }
     this.renderBusy("Scoring the pose…");
@@ -451,9 +439,7 @@ export class Study {
           await sleep(Math.min(8000, 500 * 2 ** attempt));
           continue;
         }
-        this.error = `The pose could not be scored: ${(error as Error).message}`;
-        this.busyMessage = null;
-        this.render();
+        this.showError(`The pose could not be scored: ${(error as Error).message}`);
         return;
       }
     }
@@ -611,10 +597,8 @@ export class Study {
         return plan;
       } catch (error) {
         if (!isTransient(error)) {
-          this.error = (error as Error).message;
-          this.busyMessage = null;
           this.phase = "enter";
-          this.render();
+          this.showError((error as Error).message);
           return null;
         }
         this.renderBusy("Waiting for the server to carry on with the study…");
@@ -701,6 +685,20 @@ export class Study {
 
   private showPanel(): void {
     this.panel.hidden = false;
+  }
+
+  /**
+   * Ends a busy step with its failure in the dialog: the message, or for a
+   * request's error what it says (that the server cannot be reached, or
+   * the server's own message).
+   */
+  private showError(failure: unknown): void {
+    if (typeof failure === "string") this.error = failure;
+    else if (failure instanceof ServerUnreachable)
+      this.error = "The server cannot be reached; try again when it is back.";
+    else this.error = (failure as Error).message;
+    this.busyMessage = null;
+    this.render();
   }
 
   private renderBusy(message: string): void {
