@@ -36,6 +36,7 @@ endif()
 
 # The folder of authored data (poses) the library embeds at build time.
 set(MANNEQUIN_DATA_DIR ${CMAKE_SOURCE_DIR}/data)
+include(${CMAKE_SOURCE_DIR}/cmake/EmbedPoseFiles.cmake)
 
 add_subdirectory(src)
 add_subdirectory(apps)
