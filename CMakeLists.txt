@@ -12,6 +12,12 @@ option(MANNEQUIN_BUILD_TESTS "Build the tests" ON)
 option(MANNEQUIN_BUILD_BENCH "Build the benchmarks" ON)
 # The sanitizer build leaves out libtorch (not built with the sanitizers).
 option(MANNEQUIN_WITH_TORCH "Build the interpret module (libtorch)" ON)
+# `make fuzz`: clang, every library instrumented for libFuzzer + ASan + UBSan,
+# and only the fuzz targets (tests/fuzz) built; no libtorch.
+option(MANNEQUIN_FUZZ "Build the libFuzzer targets (clang)" OFF)
+if(MANNEQUIN_FUZZ)
+  set(MANNEQUIN_WITH_TORCH OFF)
+endif()
 
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
@@ -19,7 +25,11 @@ endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(MANNEQUIN_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # Build type "Sanitize" (make test-asan) adds nothing of its own: -O1
+  # because the tests run the IK solver and the fitting, slow at -O0 under
+  # ASan; -g1 (line tables) names file and line in a report and compiles
+  # about a third faster than -g with Eigen's templates.
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -O1 -g1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -37,6 +47,14 @@ endif()
 # The folder of authored data (poses) the library embeds at build time.
 set(MANNEQUIN_DATA_DIR ${CMAKE_SOURCE_DIR}/data)
 include(${CMAKE_SOURCE_DIR}/cmake/EmbedPoseFiles.cmake)
+
+if(MANNEQUIN_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -g -O1)
+  add_link_options(-fsanitize=address,undefined)
+  add_subdirectory(src)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 
 add_subdirectory(src)
 add_subdirectory(apps)

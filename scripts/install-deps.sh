@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian packages (and, where a front end exists, the npm
 # packages) the project needs. Idempotent: installs only what is missing.
+# Usage: install-deps.sh [--fuzz]   (--fuzz: also clang and libFuzzer, for make fuzz)
 set -euo pipefail
 
 packages=(
@@ -14,7 +15,11 @@ packages=(
   emscripten
   nodejs
   chromium
+  wrk
 )
+if [ "${1:-}" = "--fuzz" ]; then
+  packages+=(clang libclang-rt-dev)
+fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -27,7 +27,7 @@ class PoseCommand : public Command {
     sub->add_option("--preset", preset_, "Key pose name (see `mannequin presets`)")->required();
     sub->add_flag("--mirror", mirror_, "Swap left and right");
     sub->add_option("--shape", shape_file_,
-                    "Body shape JSON, e.g. {\"stature\": 1.8, \"girth\": 1.1} (docs/formats.md)");
+                    "Body shape JSON file, holding e.g. {\"stature\": 1.8, \"girth\": 1.1} (docs/formats.md)");
     sub->add_option("--export", out_, "Output file: .glb, .bvh, .json or .png")->required();
     return sub;
   }

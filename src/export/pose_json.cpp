@@ -130,11 +130,12 @@ PoseDocument poseFromJson(const json& j) {
       }
     }
   }
-  for (const auto& [key, value] : j.items()) {
+  for (const auto& item : j.items()) {
     static const char* kOwn[] = {"format", "skeleton", "frame", "global_orient", "body_pose",
                                  "transl", "shape", "joints"};
+    const std::string& key = item.key();
     if (std::none_of(std::begin(kOwn), std::end(kOwn), [&](const char* k) { return key == k; })) {
-      doc.extra[key] = value;
+      doc.extra[key] = item.value();
     }
   }
   return doc;
@@ -148,6 +149,12 @@ void checkPoseIsUsable(const body::Pose& pose) {
                        " is not a usable quaternion (zero or not finite)");
   }
   if (!pose.translation.allFinite()) throw InputError("pose translation is not finite");
+  // GLB stores positions as 32-bit floats: far beyond this they lose the
+  // millimetres of the mesh, and past 3.4e38 they become infinite.
+  if (pose.translation.cwiseAbs().maxCoeff() > kMaxTranslation) {
+    throw InputError("pose translation (transl) is more than " + std::to_string(static_cast<int>(kMaxTranslation)) +
+                     " m from the origin; move the mannequin nearer");
+  }
 }
 
 json readJsonFile(const std::string& path) {

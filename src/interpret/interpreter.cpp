@@ -143,6 +143,13 @@ InterpretResult Interpreter::interpret(const sketch::Sketch& input, const Interp
   InterpretResult r;
   sketch::validateSketch(input, "sketch");
   if (input.strokes.empty()) throw InputError("the sketch has no strokes");
+  // A dot (one point, or every node in one place) is no figure; any pose
+  // answered for it would be made up.
+  const Eigen::AlignedBox2d extent = sketch::visibleBoundingBox(input);
+  if (extent.isEmpty()) throw InputError("the sketch has no visible nodes");
+  if (extent.sizes().maxCoeff() < sketch::kDegenerateExtent) {
+    throw InputError("the sketch is a single dot, with no figure to read; draw the head, the body and the limbs");
+  }
   const int S = impl_->net->config().raster_size;
   std::vector<float> raster(size_t(S) * S);
   sketch::SimilarityTransform to_raster;
@@ -171,8 +178,9 @@ InterpretResult Interpreter::interpret(const sketch::Sketch& input, const Interp
   body::JointArray<double> toward_viewer;
   toward_viewer.fill(0.5);
   if (out.depth_sign_logits.defined()) {
-    const torch::Tensor p = torch::sigmoid(out.depth_sign_logits[0]).contiguous();
-    for (int j = 0; j < body::kJointCount; ++j) toward_viewer[j] = p[j].item<double>();
+    const torch::Tensor p = torch::sigmoid(out.depth_sign_logits[0]).to(torch::kFloat32).contiguous();
+    const auto probability = p.accessor<float, 1>();
+    for (int j = 0; j < body::kJointCount; ++j) toward_viewer[j] = probability[j];
   }
   r.lifted = poseFromRotations(out.rotations6d);
   const torch::Tensor shape = out.shape[0].contiguous();

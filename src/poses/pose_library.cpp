@@ -123,8 +123,9 @@ KeyPose keyPoseFromJson(const json& j, std::string_view source) {
       k.pose.rotation[*joint] = body::fromAnatomical(*joint, readAngles(fields, *joint, where + ": " + name));
     }
   }
-  for (const auto& [key, value] : j.items()) {
+  for (const auto& item : j.items()) {
     static const char* kKnown[] = {"name", "description", "tags", "root", "translation", "joints"};
+    const std::string& key = item.key();
     if (std::none_of(std::begin(kKnown), std::end(kKnown), [&](const char* s) { return key == s; })) {
       throw InputError(where + ": unknown key \"" + key + "\"");
     }

@@ -117,8 +117,9 @@ std::string readJsonBody(const httplib::Request& req, httplib::Response& res, co
   } else {
     read = reader(receive);
   }
-  // Gave up reading: the rest of the body is still on the wire.
-  if (!read) res.set_header("Connection", "close");
+  // Gave up reading: the rest of the body is still on the wire. (httplib
+  // adds the header itself when the client asked to close.)
+  if (!read && req.get_header_value("Connection") != "close") res.set_header("Connection", "close");
   if (!is_json) {
     throw HttpError(415, "the body must be JSON sent with the header Content-Type: application/json, not \"" +
                              (content_type.empty() ? std::string("(none)") : content_type) + "\"");

@@ -12,3 +12,10 @@ if(TARGET mannequin)
                    ${PROJECT_SOURCE_DIR}/models/interpreter.pt)
   set_tests_properties(server.serve_command PROPERTIES LABELS "api" TIMEOUT 180)
 endif()
+if(TARGET mannequin)
+  # The bad-input suite against `mannequin serve` in its own process.
+  mannequin_add_test(server_bad_input_test SOURCES bad_input_suite_test.cpp LIBS nlohmann_json::nlohmann_json
+                     LABEL api)
+  target_compile_definitions(server_bad_input_test PRIVATE MANNEQUIN_CLI="$<TARGET_FILE:mannequin>")
+  add_dependencies(server_bad_input_test mannequin)
+endif()

@@ -26,6 +26,7 @@
 #include "mannequin/interpret/interpreter.h"
 #include "mannequin/sketch/sketch_json.h"
 #include "mannequin/synth/sample.h"
+#include "http_test_util.h"
 
 // After Eigen: httplib.h includes <resolv.h>, whose `_res` macro breaks
 // Eigen's headers parsed after it.
@@ -36,6 +37,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using testing::gridSketch;
 
 const std::string kModel = std::string(MANNEQUIN_SOURCE_DIR) + "/models/interpreter.pt";
 const std::string kSecret = "the-secret-outside-the-web-dir";
@@ -58,17 +60,6 @@ synth::SyntheticSample figure(std::uint64_t index) {
   return generator.generate(index);
 }
 
-// A sketch of `strokes` strokes with `points_each` points.
-json gridSketch(int strokes, int points_each) {
-  json s = {{"width", 512}, {"height", 512}, {"strokes", json::array()}};
-  for (int i = 0; i < strokes; ++i) {
-    json points = json::array();
-    for (int k = 0; k < points_each; ++k) points.push_back({100 + 3 * k, 50 + 10 * i});
-    s["strokes"].push_back({{"points", points}});
-  }
-  return s;
-}
-
 // The answer without the parts that differ from run to run.
 json withoutTiming(json pose) {
   pose.erase("timing_ms");
@@ -82,26 +73,11 @@ std::unique_ptr<httplib::Client> clientFor(const Server& server) {
   return client;
 }
 
-// The status and body of a request sent byte for byte as given (httplib's
-// client would normalise the path), on its own connection.
+// The status and the whole response (headers and body) of a request sent
+// byte for byte as given, on its own connection.
 std::pair<int, std::string> rawRequest(int port, const std::string& request) {
-  const int sock = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in address{};
-  address.sin_family = AF_INET;
-  address.sin_port = htons(static_cast<uint16_t>(port));
-  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::connect(sock, reinterpret_cast<sockaddr*>(&address), sizeof(address)) != 0) {
-    ::close(sock);
-    return {-1, ""};
-  }
-  ::send(sock, request.data(), request.size(), 0);
-  std::string response;
-  char buffer[4096];
-  for (ssize_t n; (n = ::recv(sock, buffer, sizeof(buffer), 0)) > 0;) response.append(buffer, n);
-  ::close(sock);
-  int status = -1;
-  if (response.rfind("HTTP/1.1 ", 0) == 0) status = std::stoi(response.substr(9, 3));
-  return {status, response};
+  const testing::RawResponse r = testing::rawRequest(port, request);
+  return {r.status, r.headers + "\r\n\r\n" + r.body};
 }
 
 std::pair<int, std::string> rawGet(int port, const std::string& target) {

@@ -42,8 +42,12 @@ nlohmann::json poseToJson(const PoseDocument& document);
 // Throws InputError naming what is missing or wrong.
 PoseDocument poseFromJson(const nlohmann::json& json);
 
+// Largest |translation| coordinate an exporter accepts, metres.
+inline constexpr double kMaxTranslation = 10000.0;
+
 // Throws InputError if a rotation is zero or not finite, or the translation
-// is not finite: what every exporter checks before writing.
+// is not finite or beyond kMaxTranslation: what every exporter checks
+// before writing.
 void checkPoseIsUsable(const body::Pose& pose);
 
 // File forms; throw InputError if the file cannot be read, parsed or written.

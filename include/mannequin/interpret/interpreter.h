@@ -85,7 +85,8 @@ class Interpreter {
   Interpreter(Interpreter&&) noexcept;
   Interpreter& operator=(Interpreter&&) noexcept;
 
-  // Throws InputError for an empty or invalid sketch. Safe to call from
+  // Throws InputError for an empty or invalid sketch, or one that is a
+  // single dot (no visible extent). Safe to call from
   // several threads at once (the weights are loaded once and shared).
   InterpretResult interpret(const sketch::Sketch& sketch, const InterpretOptions& options = {});
   const nlohmann::json& metadata() const;
