@@ -5,7 +5,7 @@
 #  1. POST /api/interpret (a whole figure, tests/load/figure.json) and GET /
 #     (the page) with 1, 2, 8, 32 and 64 concurrent clients for
 #     SECONDS_PER_LEVEL (default 15) each: throughput, p50/p99 latency, errors;
-#  2. 10,000 interpretations in rounds of 1,000 with 8 clients, the server's
+#  2. 10,000 interpretations in rounds of 10 s with 8 clients, the server's
 #     resident memory (VmRSS) read after each round: flat within 10% after
 #     the first round (the warm-up) or the script fails.
 # Writes BUILD_DIR/load-report.md (the tables of docs/load.md).
@@ -71,28 +71,30 @@ for path in /api/interpret /; do
   done
 done
 
-# Memory over 10,000 interpretations.
+# Memory over 10,000 interpretations: rounds of 10 s with 8 clients until
+# 10,000 are answered, the resident memory read after each round.
 {
   echo
   echo "| interpretations | VmRSS (MB) |"
   echo "|---|---|"
+  echo "| 0 | $(( $(rss_kb) / 1024 )) |"
 } >> "$report"
-clients=8
-threads=2
-per_thread=$((1000 / threads))
 rss=()
-echo "| 0 | $(( $(rss_kb) / 1024 )) |" >> "$report"
-for round in $(seq 1 10); do
-  LOAD_STOP_AFTER=$per_thread wrk -t "$threads" -c "$clients" -d 600s --timeout 30s \
-    -s "$root/tests/load/interpret.lua" "${url%/}/api/interpret" > "$build/load-round.log" 2>&1
+done_requests=0
+while [ "$done_requests" -lt 10000 ]; do
+  wrk -t 2 -c 8 -d 10s --timeout 30s -s "$root/tests/load/interpret.lua" "${url%/}/api/interpret" \
+    > "$build/load-round.log" 2>&1
   if grep -q "Non-2xx\|Socket errors" "$build/load-round.log"; then
     failed=1
-    echo "load-test: errors in round $round:"; cat "$build/load-round.log"
+    echo "load-test: errors after $done_requests interpretations:"; cat "$build/load-round.log"
   fi
+  n=$(awk '/requests in/ {print $1}' "$build/load-round.log")
+  [ -n "$n" ] && [ "$n" -gt 0 ] || { failed=1; echo "load-test: no answers in a round"; break; }
+  done_requests=$((done_requests + n))
   kb=$(rss_kb)
   rss+=("$kb")
-  echo "| $((round * 1000)) | $((kb / 1024)) |" >> "$report"
-  echo "load-test: $((round * 1000)) interpretations, VmRSS $((kb / 1024)) MB"
+  echo "| $done_requests | $((kb / 1024)) |" >> "$report"
+  echo "load-test: $done_requests interpretations, VmRSS $((kb / 1024)) MB"
 done
 # Flat: after the warm-up round, the largest within 10% of the smallest.
 min=${rss[1]}; max=${rss[1]}

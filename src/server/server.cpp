@@ -393,6 +393,10 @@ Server::Server(const ServerOptions& options, std::shared_ptr<interpret::Interpre
   const int workers = options.worker_threads;
   s.http.new_task_queue = [workers] { return new httplib::ThreadPool(static_cast<std::size_t>(workers)); };
   s.http.set_keep_alive_timeout(options.keep_alive_timeout_s);
+  // httplib's default of 5 requests per keep-alive connection stays: at 100,
+  // throughput under 8 to 64 clients rose by a third but p99 latency grew
+  // to 5-12 s, as the workers kept serving the clients they had
+  // (docs/hardening.md).
   s.http.set_payload_max_length(options.limits.max_body_bytes);
   // httplib's default socket options add SO_REUSEPORT, with which a second
   // server binds a port already in use without an error; keep SO_REUSEADDR
@@ -401,6 +405,10 @@ Server::Server(const ServerOptions& options, std::shared_ptr<interpret::Interpre
     int yes = 1;
     ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
   });
+  // httplib writes a response's headers and body in separate sends; with
+  // Nagle's algorithm on, the body then waits for the client's delayed ACK:
+  // 40 ms on every answer on Linux loopback (docs/hardening.md).
+  s.http.set_tcp_nodelay(true);
   s.addRoutes();
   s.addStaticFiles();
   s.addErrorHandling();
