@@ -1,7 +1,8 @@
 // Runs a fuzz target over files, as libFuzzer does when given a file, for
 // builds without libFuzzer (g++, the sanitizer build): each argument is a
-// file or a folder of files. Exits non-zero if an argument is missing or
-// nothing was run; a crashing input ends the process, naming the file first.
+// file or a folder of files (hidden files and README.md skipped). Exits
+// non-zero if an argument is missing or nothing was run; a crashing input
+// ends the process, naming the file first.
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -18,7 +19,9 @@ std::vector<std::filesystem::path> inputsUnder(const std::filesystem::path& path
   std::vector<std::filesystem::path> files;
   if (std::filesystem::is_directory(path)) {
     for (const auto& entry : std::filesystem::recursive_directory_iterator(path)) {
-      if (entry.is_regular_file() && entry.path().filename().string()[0] != '.') files.push_back(entry.path());
+      const std::string name = entry.path().filename().string();
+      // Hidden files and a folder's README are not inputs.
+      if (entry.is_regular_file() && name[0] != '.' && name != "README.md") files.push_back(entry.path());
     }
   } else if (std::filesystem::is_regular_file(path)) {
     files.push_back(path);
