@@ -98,7 +98,7 @@ void interpretBody(std::string_view query, std::string_view body) {
   }
 }
 
-void studyBody(int selector, std::string_view query, std::string_view body) {
+void studyBody(int selector, std::string_view body) {
   json parsed;
   try {
     parsed = server::parseJsonBody(body, "a JSON object");
@@ -111,7 +111,6 @@ void studyBody(int selector, std::string_view query, std::string_view body) {
   if (selector == 3) reply = studyApi().appendEvents(newSession(), parsed);
   if (selector == 4) reply = studyApi().finish(newSession(), parsed);
   expectAnswer(reply.status, reply.body);
-  (void)query;
 }
 
 }  // namespace
@@ -136,7 +135,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       case 2:
       case 3:
       case 4:
-        studyBody(selector, query, body);
+        studyBody(selector, body);
         break;
       default: {
         const study::ApiReply reply = studyApi().plan(query);

@@ -27,8 +27,6 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-const std::string kSecret = "the-secret-outside-the-web-dir";
-
 // `mannequin serve --port 0 ...` in a child process; the port is read from
 // its "Listening on http://127.0.0.1:PORT/" line.
 class ServeProcess {
@@ -143,10 +141,7 @@ class BadInputSuite : public ::testing::Test {
   static void SetUpTestSuite() {
     root_ = fs::temp_directory_path() / ("mannequin_bad_input_" + std::to_string(::getpid()));
     fs::remove_all(root_);
-    fs::create_directories(root_ / "web" / "assets");
-    std::ofstream(root_ / "web" / "index.html") << "<!doctype html><title>mannequin</title>\n";
-    std::ofstream(root_ / "web" / "assets" / "app.js") << "console.log('app');\n";
-    std::ofstream(root_ / "secret.txt") << kSecret;  // beside the web dir: must never be served
+    writeTestFrontEnd(root_);
     server_ = new ServeProcess({MANNEQUIN_CLI, "serve", "--port", "0", "--model",
                                 std::string(MANNEQUIN_SOURCE_DIR) + "/models/interpreter.pt", "--web",
                                 (root_ / "web").string(), "--study-db", (root_ / "study.db").string()});

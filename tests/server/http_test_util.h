@@ -10,12 +10,27 @@
 
 #include <chrono>
 #include <cstdint>
+#include <filesystem>
+#include <fstream>
 #include <string>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 namespace mannequin::server::testing {
+
+inline const std::string kSecret = "the-secret-outside-the-web-dir";
+inline const std::string kAppScript = "console.log('mannequin app');\n";
+
+// A front end to serve under root/web (index.html titled "mannequin" and
+// assets/app.js holding kAppScript), and root/secret.txt beside it holding
+// kSecret, which the server must never answer with.
+inline void writeTestFrontEnd(const std::filesystem::path& root) {
+  std::filesystem::create_directories(root / "web" / "assets");
+  std::ofstream(root / "web" / "index.html") << "<!doctype html><title>mannequin</title>\n";
+  std::ofstream(root / "web" / "assets" / "app.js") << kAppScript;
+  std::ofstream(root / "secret.txt") << kSecret;
+}
 
 struct RawResponse {
   int status = -1;       // -1: no HTTP answer (could not connect, or closed without one)

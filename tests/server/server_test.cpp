@@ -26,6 +26,7 @@
 #include "mannequin/interpret/interpreter.h"
 #include "mannequin/sketch/sketch_json.h"
 #include "mannequin/synth/sample.h"
+#include "../support/canvas_json.h"
 #include "http_test_util.h"
 
 // After Eigen: httplib.h includes <resolv.h>, whose `_res` macro breaks
@@ -40,19 +41,10 @@ using nlohmann::json;
 using testing::gridSketch;
 
 const std::string kModel = std::string(MANNEQUIN_SOURCE_DIR) + "/models/interpreter.pt";
-const std::string kSecret = "the-secret-outside-the-web-dir";
-const std::string kAppScript = "console.log('mannequin app');\n";
+using testing::kAppScript;
+using testing::kSecret;
 
-// What the web canvas posts: the strokes' points only, no labels.
-json canvasJson(const sketch::Sketch& sketch) {
-  json strokes = json::array();
-  for (const sketch::Stroke& stroke : sketch.strokes) {
-    json points = json::array();
-    for (const Eigen::Vector2d& p : stroke.points) points.push_back({p.x(), p.y()});
-    strokes.push_back({{"points", points}});
-  }
-  return {{"width", sketch.width}, {"height", sketch.height}, {"strokes", strokes}};
-}
+using mannequin::test_support::canvasJson;
 
 // A synthetic figure in the held-out drawing style, with its true 2D joints.
 synth::SyntheticSample figure(std::uint64_t index) {
@@ -100,11 +92,8 @@ class ServerTest : public ::testing::Test {
   static void SetUpTestSuite() {
     root_ = fs::temp_directory_path() / ("mannequin_server_test_" + std::to_string(::getpid()));
     fs::remove_all(root_);
-    fs::create_directories(root_ / "web" / "assets");
-    std::ofstream(root_ / "web" / "index.html") << "<!doctype html><title>mannequin</title>\n";
-    std::ofstream(root_ / "web" / "assets" / "app.js") << kAppScript;
+    testing::writeTestFrontEnd(root_);
     std::ofstream(root_ / "web" / "assets" / "kinematics.wasm") << std::string("\0asm\1\0\0\0", 8);
-    std::ofstream(root_ / "secret.txt") << kSecret;  // beside the web dir: must never be served
     interpreter_ = std::make_shared<interpret::Interpreter>(kModel, 1);
     server_ = std::make_unique<Server>(options(), interpreter_);
     server_->start();

@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "../support/canvas_json.h"
 #include "mannequin/interpret/evaluation.h"
 #include "mannequin/interpret/interpreter.h"
 #include "mannequin/server/server.h"
@@ -34,16 +35,7 @@ using namespace testing;
 
 const std::string kModel = std::string(MANNEQUIN_SOURCE_DIR) + "/models/interpreter.pt";
 
-// What the canvas posts: points only.
-json canvasJson(const sketch::Sketch& sketch) {
-  json strokes = json::array();
-  for (const sketch::Stroke& stroke : sketch.strokes) {
-    json points = json::array();
-    for (const Eigen::Vector2d& p : stroke.points) points.push_back({p.x(), p.y()});
-    strokes.push_back({{"points", points}});
-  }
-  return {{"width", sketch.width}, {"height", sketch.height}, {"strokes", strokes}};
-}
+using mannequin::test_support::canvasJson;
 
 json figureSketch(std::uint64_t index) {
   synth::SampleGenerator generator(interpret::heldOutStyle());
