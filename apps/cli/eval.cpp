@@ -38,6 +38,10 @@ class EvalCommand : public Command {
                 e.pa_mpjpe_limbs);
     std::printf("lifted (before fitting) PA-MPJPE 12 limbs: %.4f m\n", e.lifted_pa_mpjpe_limbs);
     std::printf("reference, perfect 2D with zero depth:     %.4f m\n", e.flat_pa_mpjpe_limbs);
+    std::printf("best of answer and alternatives:           %.4f m (an alternative is better for %.0f%% of sketches)\n",
+                e.best_offered_pa_mpjpe_limbs, 100 * e.alternative_picked_share);
+    std::printf("with the true depth put in (2D error left): %.4f m\n", e.true_depth_pa_mpjpe_limbs);
+    std::printf("with the true 2D put in (depth error left):  %.4f m\n", e.true_2d_pa_mpjpe_limbs);
     std::printf("depth signs right on foreshortened limbs:  %.1f%% of %d\n", 100 * e.depth_sign_accuracy,
                 e.depth_sign_segments);
     std::printf("median interpretation time: %.1f ms\n", e.median_ms);

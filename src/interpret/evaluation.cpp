@@ -50,6 +50,10 @@ nlohmann::json EvalResult::toJson() const {
           {"pa_mpjpe_limbs_m", pa_mpjpe_limbs},
           {"lifted_pa_mpjpe_limbs_m", lifted_pa_mpjpe_limbs},
           {"flat_pa_mpjpe_limbs_m", flat_pa_mpjpe_limbs},
+          {"best_offered_pa_mpjpe_limbs_m", best_offered_pa_mpjpe_limbs},
+          {"alternative_picked_share", alternative_picked_share},
+          {"true_depth_pa_mpjpe_limbs_m", true_depth_pa_mpjpe_limbs},
+          {"true_2d_pa_mpjpe_limbs_m", true_2d_pa_mpjpe_limbs},
           {"depth_sign_accuracy", depth_sign_accuracy},
           {"depth_sign_segments", depth_sign_segments},
           {"median_ms", median_ms}};
@@ -74,6 +78,12 @@ EvalResult evaluateModel(const std::string& model_path, const synth::SynthOption
     e.pa_mpjpe += err.pa_mpjpe;
     e.pa_mpjpe_limbs += err.pa_mpjpe_limbs;
     e.lifted_pa_mpjpe_limbs += eval::poseErrors(r.lifted, r.shape, s.camera_pose, s.body.shape, 0).pa_mpjpe_limbs;
+    double best = err.pa_mpjpe_limbs;
+    for (const Alternative& a : r.alternatives) {
+      best = std::min(best, eval::poseErrors(a.pose, r.shape, s.camera_pose, s.body.shape, 0).pa_mpjpe_limbs);
+    }
+    e.best_offered_pa_mpjpe_limbs += best;
+    e.alternative_picked_share += best < err.pa_mpjpe_limbs;
     double px = 0;
     for (int j = 0; j < body::kJointCount; ++j) px += (r.detected[j] - s.drawn.rendered.joints_image[j]).norm();
     e.joint2d_px += px / body::kJointCount * (512.0 / split.canvas);
@@ -85,6 +95,17 @@ EvalResult evaluateModel(const std::string& model_path, const synth::SynthOption
     // Depth signs of the limb segments, each ending at one of these joints.
     const body::JointPositions fitted =
         body::forwardKinematics(body::Skeleton::fromShape(r.shape), r.pose).position;
+    auto limbError = [&](const body::JointPositions& joints) {
+      const Eigen::MatrixX3d p = eval::selectJoints(joints, eval::limbJoints());
+      return eval::meanDistance(eval::similarityAlignment(p, tp).apply(p), tp);
+    };
+    body::JointPositions with_true_depth = fitted, with_true_2d = truth;
+    for (int j = 0; j < body::kJointCount; ++j) {
+      with_true_depth[j].z() = truth[j].z() - truth[body::kPelvis].z() + fitted[body::kPelvis].z();
+      with_true_2d[j].z() = fitted[j].z() - fitted[body::kPelvis].z() + truth[body::kPelvis].z();
+    }
+    e.true_depth_pa_mpjpe_limbs += limbError(with_true_depth);
+    e.true_2d_pa_mpjpe_limbs += limbError(with_true_2d);
     for (int j : {body::kLeftElbow, body::kRightElbow, body::kLeftWrist, body::kRightWrist, body::kLeftKnee,
                   body::kRightKnee, body::kLeftAnkle, body::kRightAnkle}) {
       const Eigen::Vector3d t = truth[j] - truth[body::jointParent(j)];
@@ -97,7 +118,8 @@ EvalResult evaluateModel(const std::string& model_path, const synth::SynthOption
   }
   if (e.count > 0) {
     for (double* v : {&e.chamfer, &e.mpjpe, &e.mpvpe, &e.pa_mpjpe, &e.pa_mpjpe_limbs, &e.lifted_pa_mpjpe_limbs,
-                      &e.joint2d_px, &e.flat_pa_mpjpe_limbs}) {
+                      &e.joint2d_px, &e.flat_pa_mpjpe_limbs, &e.best_offered_pa_mpjpe_limbs, &e.alternative_picked_share,
+                      &e.true_depth_pa_mpjpe_limbs, &e.true_2d_pa_mpjpe_limbs}) {
       *v /= e.count;
     }
     e.depth_sign_accuracy = e.depth_sign_segments > 0 ? double(signs_right) / e.depth_sign_segments : 0.0;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <map>
 #include <mutex>
+#include <numbers>
 
 #include "mannequin/core/error.h"
 #include "mannequin/export/pose_json.h"
@@ -134,6 +135,36 @@ std::vector<std::optional<body::BodyPart>> strokeParts(const sketch::Sketch& inp
 double outOfPlane(const body::JointTransforms& fk, const LimbSegment& seg) {
   const Eigen::Vector3d d = fk.position[seg.distal] - fk.position[seg.proximal];
   return d.norm() > 1e-9 ? d.z() / d.norm() : 0.0;
+}
+
+// The whole figure turned to face the other way: every joint reflected
+// through the image plane (z -> -z) with left and right swapped. It draws
+// the same lines (each joint lands on its mirror joint's image point), so
+// it is the reading a drawing cannot rule out by its 2D alone: a front view
+// against a back view. As a pose: the sagittal mirror (x -> -x, sides
+// swapped) turned half a turn about the vertical axis (diag(1,1,-1) =
+// R_y(pi) diag(-1,1,1)). Scored by the network's belief that the drawn
+// limbs point the other way, weighted by how far each leaves the image plane.
+Alternative facingFlip(const body::Pose& pose, const body::JointTransforms& fk,
+                       const body::JointArray<double>& toward_viewer) {
+  Alternative flipped;
+  flipped.pose = body::mirrorPose(pose);
+  flipped.pose.rotation[body::kPelvis] =
+      (Eigen::Quaterniond(Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitY())) * flipped.pose.rotation[body::kPelvis])
+          .normalized();
+  flipped.pose.translation.setZero();
+  double weight = 0, log_p = 0;
+  for (const LimbSegment& seg : kSegments) {
+    const double dz = outOfPlane(fk, seg);
+    const double p_other = dz > 0 ? 1 - toward_viewer[seg.distal] : toward_viewer[seg.distal];
+    weight += std::abs(dz);
+    log_p += std::abs(dz) * std::log(std::clamp(p_other, 1e-6, 1.0));
+  }
+  flipped.score = weight > 1e-6 ? std::exp(log_p / weight) : 0.5;
+  const Eigen::Vector3d forward = fk.rotation[body::kPelvis] * Eigen::Vector3d::UnitZ();
+  flipped.description = forward.z() >= 0 ? "the whole figure facing away from the viewer (seen from the back)"
+                                         : "the whole figure facing the viewer (seen from the front)";
+  return flipped;
 }
 
 }  // namespace
@@ -291,7 +322,9 @@ InterpretResult Interpreter::interpret(const sketch::Sketch& input, const Interp
       a.score = c.p_other * std::exp(-m->miss / 3.0);
       r.alternatives.push_back(a);
     }
+    r.alternatives.push_back(facingFlip(r.pose, fk, toward_viewer));
     std::sort(r.alternatives.begin(), r.alternatives.end(), [](const Alternative& a, const Alternative& b) { return a.score > b.score; });
+    if (int(r.alternatives.size()) > options.max_alternatives) r.alternatives.resize(size_t(options.max_alternatives));
   }
   // Camera into input pixels.
   r.scale = camera.scale / to_raster.scale;

@@ -3,6 +3,7 @@
 // interpret.
 #include "mannequin/interpret/interpreter.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -125,6 +126,35 @@ TEST_F(TinyModel, InterpretsFromSeveralThreadsAsFromOne) {
     EXPECT_LT(body::maxRotationDifference(alone[i].pose, together[i].pose), 1e-6) << i;
     EXPECT_LT((alone[i].detected[body::kLeftWrist] - together[i].detected[body::kLeftWrist]).norm(), 1e-6) << i;
   }
+}
+
+// A back view and a front view of the same figure draw the same lines, so
+// the turned-around reading is always offered: each of its joints lands on
+// the mirror joint's image point, with the depth reversed.
+TEST_F(TinyModel, OffersTheFigureFacingTheOtherWayAsAnAlternative) {
+  Interpreter interpreter((dir_ / "tiny.pt").string());
+  synth::SampleGenerator g{synth::SynthOptions{}};
+  const InterpretResult r = interpreter.interpret(g.generate(3).drawn.rendered.sketch);
+  const auto flip = std::find_if(r.alternatives.begin(), r.alternatives.end(),
+                                 [](const Alternative& a) { return a.description.find("whole figure") != std::string::npos; });
+  ASSERT_NE(flip, r.alternatives.end());
+  EXPECT_LE(r.alternatives.size(), 3u);
+  EXPECT_TRUE(body::withinLimits(flip->pose));
+  EXPECT_GT(flip->score, 0.0);
+  EXPECT_LE(flip->score, 1.0);
+  const body::Skeleton skeleton = body::Skeleton::fromShape(r.shape);
+  const body::JointPositions main = body::forwardKinematics(skeleton, r.pose).position;
+  const body::JointPositions turned = body::forwardKinematics(skeleton, flip->pose).position;
+  const bool faces_viewer = (body::forwardKinematics(skeleton, r.pose).rotation[body::kPelvis] * Eigen::Vector3d::UnitZ()).z() >= 0;
+  EXPECT_NE(flip->description.find(faces_viewer ? "away" : "facing the viewer"), std::string::npos) << flip->description;
+  for (int j = 0; j < body::kJointCount; ++j) {
+    const Eigen::Vector3d& m = main[body::mirroredJoint(j)];
+    EXPECT_LT((r.project(turned[j]) - r.project(m)).norm(), 1e-6) << body::jointName(j);
+    EXPECT_NEAR(turned[j].z(), -m.z(), 1e-9) << body::jointName(j);
+  }
+  InterpretOptions none;
+  none.max_alternatives = 0;
+  EXPECT_TRUE(interpreter.interpret(g.generate(3).drawn.rendered.sketch, none).alternatives.empty());
 }
 
 TEST_F(TinyModel, InterpretsASketchIntoAPoseWithinLimits) {

@@ -24,6 +24,14 @@ struct EvalResult {
   double chamfer = 0, mpjpe = 0, joint2d_px = 0, mpvpe = 0, pa_mpjpe = 0, pa_mpjpe_limbs = 0;  // metres / pixels
   double lifted_pa_mpjpe_limbs = 0;  // the network's reading before fitting
   double flat_pa_mpjpe_limbs = 0;    // reference: perfect 2D joints, zero depth
+  // The best of the answer and its alternatives, per sketch: what a person
+  // gets who picks the right one of the offered readings (one click).
+  double best_offered_pa_mpjpe_limbs = 0;
+  double alternative_picked_share = 0;  // sketches where an alternative beats the answer
+  // Where the error is: the fitted joints with the true depth put in (what
+  // is left is the 2D reading's), and the true image-plane x, y with the
+  // fitted depth (what is left is the depth's). Camera frame, pelvis-relative.
+  double true_depth_pa_mpjpe_limbs = 0, true_2d_pa_mpjpe_limbs = 0;
   // Of the upper arms, forearms, thighs and shins that truly leave the image
   // plane by more than 30% of their length, the share whose fitted pose
   // points the same way (toward or away from the viewer); 0.5 is chance.

@@ -12,7 +12,9 @@
 //      the other side (distal joint through the image plane, solved again
 //      within limits)
 //   5. depth alternatives: the other reading of each clearly foreshortened
-//      segment, ranked by the network's probability of it and the 2D fit
+//      segment, ranked by the network's probability of it and the 2D fit,
+//      and the whole figure facing the other way (a back view for a front
+//      view: reflected through the image plane, sides swapped, same lines)
 //   6. each input stroke's body part, by voting the part masks along it
 //
 // The pose is in the sketch's camera frame (x right, y up, z toward the
