@@ -34,7 +34,9 @@ struct Batch {
   torch::Tensor shape;      // [B, 7]
 };
 
-synth::SynthOptions synthOptions(const TrainConfig& c, std::uint64_t seed) {
+}  // namespace
+
+synth::SynthOptions trainingSynthOptions(const TrainConfig& c, std::uint64_t seed) {
   synth::SynthOptions o;
   o.seed = seed;
   o.augment = synth::AugmentOptions::preset_named(c.augment);
@@ -47,11 +49,13 @@ synth::SynthOptions synthOptions(const TrainConfig& c, std::uint64_t seed) {
   return o;
 }
 
+namespace {
+
 // Synthesises batches in a background thread, in order of step.
 class BatchProducer {
  public:
   BatchProducer(const TrainConfig& c, int first_step)
-      : config_(c), generator_(synthOptions(c, c.seed)), next_step_(first_step) {
+      : config_(c), generator_(trainingSynthOptions(c, c.seed)), next_step_(first_step) {
     thread_ = std::thread([this] { run(); });
   }
   ~BatchProducer() {

@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mannequin/interpret/network.h"
+#include "mannequin/synth/sample.h"
 
 namespace mannequin::interpret {
 
@@ -57,6 +58,10 @@ struct TrainSummary {
   int steps_done = 0;
   double seconds = 0, final_loss = 0;
 };
+
+// What the training's data thread synthesises: the config's augmentation,
+// hidden lines and torso, raster and part masks at the network's sizes.
+synth::SynthOptions trainingSynthOptions(const TrainConfig& config, std::uint64_t seed);
 
 // Trains (or resumes from run_dir's checkpoint); progress lines go to `log`.
 TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log);

@@ -1,0 +1,84 @@
+// Where a training step's time goes (docs/benchmarks.md, "Training"):
+// one batch of 32 synthetic sketches made (as the background thread does),
+// the network's forward pass with gradients, and forward + backward, with
+// the two threads training uses. The network's shape and the data options
+// are the shipped model's (models/interpreter.pt); its weights are not needed.
+#include <benchmark/benchmark.h>
+
+#include <cstring>
+
+#include "mannequin/interpret/network.h"
+#include "mannequin/interpret/training.h"
+#include "mannequin/synth/sample.h"
+
+namespace mannequin::interpret {
+namespace {
+
+constexpr int kBatch = 32;
+
+// The shipped model's training config (its metadata): network shape,
+// augmentation, hidden lines, as the last stage trained it.
+TrainConfig shippedTrainConfig() {
+  nlohmann::json metadata;
+  loadModel(std::string(MANNEQUIN_SOURCE_DIR) + "/models/interpreter.pt", &metadata);
+  return TrainConfig::fromJson(metadata.at("train_config"));
+}
+
+torch::Tensor syntheticBatch(const TrainConfig& config) {
+  synth::SampleGenerator g(trainingSynthOptions(config, config.seed));
+  const int S = config.network.raster_size;
+  torch::Tensor batch = torch::zeros({kBatch, 1, S, S});
+  for (int i = 0; i < kBatch; ++i) {
+    const synth::SyntheticSample s = g.generate(std::uint64_t(i));
+    if (!s.raster.pixels.empty()) std::memcpy(batch[i].data_ptr<float>(), s.raster.pixels.data(), sizeof(float) * S * S);
+  }
+  return batch;
+}
+
+// A loss touching every head, so backward runs through all of the network.
+torch::Tensor everyHead(const NetworkOutput& out) {
+  torch::Tensor loss = out.heatmap_logits.mean() + out.mask_logits.mean() + out.rotations6d.mean() + out.shape.mean() +
+                       out.joints.mean();
+  if (out.depth_sign_logits.defined()) loss = loss + out.depth_sign_logits.mean();
+  return loss;
+}
+
+void BM_SynthesizeBatch(benchmark::State& state) {
+  const TrainConfig config = shippedTrainConfig();
+  synth::SampleGenerator g(trainingSynthOptions(config, config.seed));
+  std::uint64_t index = 0;
+  for (auto _ : state) {
+    for (int i = 0; i < kBatch; ++i) benchmark::DoNotOptimize(g.generate(index++));
+  }
+  state.counters["samples/s"] = benchmark::Counter(double(kBatch) * state.iterations(), benchmark::Counter::kIsRate);
+}
+
+void BM_Forward(benchmark::State& state) {
+  torch::set_num_threads(2);
+  const TrainConfig config = shippedTrainConfig();
+  InterpreterNet net(config.network);
+  net->train();
+  const torch::Tensor x = syntheticBatch(config);
+  for (auto _ : state) benchmark::DoNotOptimize(everyHead(net->forward(x)).item<float>());
+  state.counters["samples/s"] = benchmark::Counter(double(kBatch) * state.iterations(), benchmark::Counter::kIsRate);
+}
+
+void BM_ForwardBackward(benchmark::State& state) {
+  torch::set_num_threads(2);
+  const TrainConfig config = shippedTrainConfig();
+  InterpreterNet net(config.network);
+  net->train();
+  const torch::Tensor x = syntheticBatch(config);
+  for (auto _ : state) {
+    net->zero_grad();
+    everyHead(net->forward(x)).backward();
+  }
+  state.counters["samples/s"] = benchmark::Counter(double(kBatch) * state.iterations(), benchmark::Counter::kIsRate);
+}
+
+BENCHMARK(BM_SynthesizeBatch)->Unit(benchmark::kMillisecond)->MinTime(3.0)->UseRealTime();
+BENCHMARK(BM_Forward)->Unit(benchmark::kMillisecond)->MinTime(3.0)->UseRealTime();
+BENCHMARK(BM_ForwardBackward)->Unit(benchmark::kMillisecond)->MinTime(5.0)->UseRealTime();
+
+}  // namespace
+}  // namespace mannequin::interpret
