@@ -1,4 +1,4 @@
-// mannequin eval [--model FILE] [--count N] [--seed S] [--json OUT]
+// mannequin eval [--model FILE] [--count N] [--seed S] [--input vector|scan] [--json OUT]
 #include <cstdio>
 
 #include "command.h"
@@ -25,13 +25,23 @@ class EvalCommand : public Command {
         ->capture_default_str()
         ->check(CLI::Range(0.5, 1.0));
     sub->add_flag("--no-fit", no_fit_, "Skip the 2D fitting step");
+    sub->add_option("--input", input_,
+                    "vector: the strokes as they are (SVG, sketch JSON); scan: each drawn into a 768 px image and "
+                    "traced back, as infer reads a PNG")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"vector", "scan"}));
     return sub;
   }
 
   int run() override {
     options_.fit = !no_fit_;
-    const interpret::EvalResult e = interpret::evaluateModel(model_, interpret::heldOutStyle(seed_), count_, options_);
-    std::printf("held-out style split: %d sketches (seed %llu)\n\n", e.count, static_cast<unsigned long long>(seed_));
+    const interpret::EvalResult e = interpret::evaluateModel(
+        model_, interpret::heldOutStyle(seed_), count_, options_,
+        input_ == "scan" ? interpret::EvalInput::kScan : interpret::EvalInput::kVector);
+    std::printf("held-out style split: %d sketches (seed %llu, %s input)", e.count,
+                static_cast<unsigned long long>(seed_), input_.c_str());
+    if (e.unreadable > 0) std::printf(", %d refused as unreadable", e.unreadable);
+    std::printf("\n\n");
     std::printf("| Chamfer (m) | MPJPE (m) | Joint2D (px) | MPVPE (m) | PA-MPJPE (m) | PA-MPJPE 12 limbs (m) |\n");
     std::printf("|---|---|---|---|---|---|\n");
     std::printf("| %.4f | %.4f | %.2f | %.4f | %.4f | %.4f |\n\n", e.chamfer, e.mpjpe, e.joint2d_px, e.mpvpe, e.pa_mpjpe,
@@ -54,7 +64,7 @@ class EvalCommand : public Command {
   }
 
  private:
-  std::string model_ = MANNEQUIN_DEFAULT_MODEL, json_, sheet_;
+  std::string model_ = MANNEQUIN_DEFAULT_MODEL, json_, sheet_, input_ = "vector";
   int sheet_count_ = 8;
   interpret::InterpretOptions options_;
   bool no_fit_ = false;

@@ -11,6 +11,7 @@
 #include "mannequin/eval/metrics.h"
 #include "mannequin/export/preview.h"
 #include "mannequin/interpret/interpreter.h"
+#include "mannequin/sketch/trace.h"
 
 namespace mannequin::interpret {
 
@@ -42,6 +43,7 @@ synth::SynthOptions heldOutStyle(std::uint64_t seed) {
 
 nlohmann::json EvalResult::toJson() const {
   return {{"count", count},
+          {"unreadable", unreadable},
           {"chamfer_m", chamfer},
           {"mpjpe_m", mpjpe},
           {"joint2d_px", joint2d_px},
@@ -59,8 +61,23 @@ nlohmann::json EvalResult::toJson() const {
           {"median_ms", median_ms}};
 }
 
+namespace {
+
+// A clean scan of the sketch, traced back into strokes: its visible lines
+// drawn black on white (768 px, 3 px pen) and read as `infer` reads a PNG.
+// `to_scan` receives the sketch -> scan pixel transform.
+sketch::Sketch traceThroughScan(const sketch::Sketch& drawn, sketch::SimilarityTransform* to_scan) {
+  sketch::RasterOptions scan;
+  scan.size = 768;
+  scan.line_width = 3.0;
+  scan.antialias = sketch::Antialias::kExact;
+  return sketch::traceInk(sketch::rasterizeSketch(drawn, scan, to_scan), {}, "scan");
+}
+
+}  // namespace
+
 EvalResult evaluateModel(const std::string& model_path, const synth::SynthOptions& split, int count,
-                         const InterpretOptions& options) {
+                         const InterpretOptions& options, EvalInput input) {
   Interpreter interpreter(model_path);
   synth::SampleGenerator generator(split);
   EvalResult e;
@@ -69,7 +86,16 @@ EvalResult evaluateModel(const std::string& model_path, const synth::SynthOption
   for (int i = 0; i < count; ++i) {
     const synth::SyntheticSample s = generator.generate(std::uint64_t(i));
     if (s.drawn.rendered.sketch.strokes.empty()) continue;
-    const InterpretResult r = interpreter.interpret(s.drawn.rendered.sketch, options);
+    sketch::SimilarityTransform to_input;  // identity for vector input
+    InterpretResult r;
+    try {
+      r = interpreter.interpret(
+          input == EvalInput::kScan ? traceThroughScan(s.drawn.rendered.sketch, &to_input) : s.drawn.rendered.sketch,
+          options);
+    } catch (const InputError&) {
+      ++e.unreadable;
+      continue;
+    }
     times.push_back(r.total_ms);
     const eval::PoseErrors err = eval::poseErrors(r.pose, r.shape, s.camera_pose, s.body.shape, 800, unsigned(i));
     e.chamfer += err.chamfer;
@@ -85,7 +111,9 @@ EvalResult evaluateModel(const std::string& model_path, const synth::SynthOption
     e.best_offered_pa_mpjpe_limbs += best;
     e.alternative_picked_share += best < err.pa_mpjpe_limbs;
     double px = 0;
-    for (int j = 0; j < body::kJointCount; ++j) px += (r.detected[j] - s.drawn.rendered.joints_image[j]).norm();
+    for (int j = 0; j < body::kJointCount; ++j) {
+      px += (to_input.applyInverse(r.detected[j]) - s.drawn.rendered.joints_image[j]).norm();
+    }
     e.joint2d_px += px / body::kJointCount * (512.0 / split.canvas);
     // Flat reference: the true camera-frame joints with their depth removed.
     body::JointPositions flat = s.drawn.rendered.joints_camera, truth = s.drawn.rendered.joints_camera;

@@ -10,20 +10,25 @@
 namespace mannequin::interpret {
 namespace {
 
-// Measured at shipping (docs/model-card.md, interpreter-v2) plus a margin
+// Measured at shipping (docs/model-card.md, interpreter-v3) plus a margin
 // of about 10%.
-constexpr double kMaxPaMpjpeLimbs = 0.157;  // metres (measured 0.143 on 150 sketches)
-constexpr double kMaxMpjpe = 0.158;         // metres (0.144)
-constexpr double kMaxJoint2dPx = 23.0;      // pixels of a 512-pixel canvas (20.8)
-constexpr double kMaxChamfer = 0.072;       // metres (0.065)
+constexpr double kMaxPaMpjpeLimbs = 0.147;  // metres (measured 0.133 on 150 sketches)
+constexpr double kMaxMpjpe = 0.148;         // metres (0.134)
+constexpr double kMaxJoint2dPx = 22.0;      // pixels of a 512-pixel canvas (19.9)
+constexpr double kMaxChamfer = 0.067;       // metres (0.061)
 // Limbs that truly leave the image plane by > 30% of their length and come
 // out pointing the right way (toward or away from the viewer); chance is 0.5.
-constexpr double kMinDepthSignAccuracy = 0.75;  // (0.808 of 776)
+constexpr double kMinDepthSignAccuracy = 0.78;  // (0.826 of 776)
+// The same split drawn into images and traced back, as `infer` reads PNG
+// scans (measured 0.135 on 150 sketches).
+constexpr double kMaxScanPaMpjpeLimbs = 0.148;
+
+const std::string kModel = std::string(MANNEQUIN_SOURCE_DIR) + "/models/interpreter.pt";
 
 TEST(ShippedModel, MeetsItsThresholdsOnTheHeldOutStyleSplit) {
-  const std::string model = std::string(MANNEQUIN_SOURCE_DIR) + "/models/interpreter.pt";
-  const EvalResult e = evaluateModel(model, heldOutStyle(), 150);
+  const EvalResult e = evaluateModel(kModel, heldOutStyle(), 150);
   ASSERT_GE(e.count, 140);
+  EXPECT_EQ(e.unreadable, 0);
   RecordProperty("pa_mpjpe_limbs_mm", int(e.pa_mpjpe_limbs * 1000));
   RecordProperty("depth_sign_accuracy_percent", int(e.depth_sign_accuracy * 100));
   // Some depth is learned: better than perfect 2D joints with zero depth.
@@ -34,6 +39,18 @@ TEST(ShippedModel, MeetsItsThresholdsOnTheHeldOutStyleSplit) {
   EXPECT_LT(e.chamfer, kMaxChamfer);
   EXPECT_GT(e.depth_sign_segments, 300);
   EXPECT_GT(e.depth_sign_accuracy, kMinDepthSignAccuracy);
+}
+
+// A scan of a drawing reads about as well as its strokes: tracing loses
+// little, and no scan is refused.
+TEST(ShippedModel, ReadsScansOfTheSplitAsWellAsTheirStrokes) {
+  const EvalResult scan = evaluateModel(kModel, heldOutStyle(), 150, {}, EvalInput::kScan);
+  RecordProperty("scan_pa_mpjpe_limbs_mm", int(scan.pa_mpjpe_limbs * 1000));
+  EXPECT_EQ(scan.unreadable, 0);
+  EXPECT_GE(scan.count, 140);
+  EXPECT_LT(scan.pa_mpjpe_limbs, kMaxScanPaMpjpeLimbs);
+  EXPECT_LT(scan.pa_mpjpe_limbs, scan.flat_pa_mpjpe_limbs);
+  EXPECT_LT(scan.joint2d_px, kMaxJoint2dPx);
 }
 
 }  // namespace

@@ -21,6 +21,7 @@ synth::SynthOptions heldOutStyle(std::uint64_t seed = 900001);
 
 struct EvalResult {
   int count = 0;
+  int unreadable = 0;  // sketches refused with an InputError (not in the means)
   double chamfer = 0, mpjpe = 0, joint2d_px = 0, mpvpe = 0, pa_mpjpe = 0, pa_mpjpe_limbs = 0;  // metres / pixels
   double lifted_pa_mpjpe_limbs = 0;  // the network's reading before fitting
   double flat_pa_mpjpe_limbs = 0;    // reference: perfect 2D joints, zero depth
@@ -41,10 +42,19 @@ struct EvalResult {
   nlohmann::json toJson() const;
 };
 
+// How the test sketches reach the interpreter.
+enum class EvalInput {
+  kVector,  // the strokes themselves, as from an SVG or sketch JSON
+  // Each sketch drawn into a 768-pixel grey image with a 3-pixel pen (a
+  // clean scan), then traced back into strokes (sketch::traceInk), as
+  // `mannequin infer` reads a PNG.
+  kScan,
+};
+
 // Interprets `count` sketches of the split; 2D errors are in pixels of a
 // 512-pixel canvas.
 EvalResult evaluateModel(const std::string& model_path, const synth::SynthOptions& split, int count,
-                         const InterpretOptions& options = {});
+                         const InterpretOptions& options = {}, EvalInput input = EvalInput::kVector);
 
 // A picture for people: per row, a test sketch, the predicted mannequin as
 // seen from the sketch's camera and from its side, and the truth the same
