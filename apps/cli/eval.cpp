@@ -1,9 +1,11 @@
-// mannequin eval [--model FILE] [--count N] [--seed S] [--input vector|scan] [--json OUT]
+// mannequin eval [--model FILE] [--count N] [--seed S] [--input vector|scan] [--style held-out|training] [--json OUT]
 #include <cstdio>
 
 #include "command.h"
 #include "mannequin/export/pose_json.h"
+#include "mannequin/core/error.h"
 #include "mannequin/interpret/evaluation.h"
+#include "mannequin/interpret/training.h"
 
 namespace mannequin::cli {
 namespace {
@@ -30,15 +32,20 @@ class EvalCommand : public Command {
                     "traced back, as infer reads a PNG")
         ->capture_default_str()
         ->check(CLI::IsMember({"vector", "scan"}));
+    sub->add_option("--style", style_,
+                    "held-out: the test style (docs/model-card.md); training: the model's own training style, "
+                    "new samples (how much of the error is the style gap)")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"held-out", "training"}));
     return sub;
   }
 
   int run() override {
     options_.fit = !no_fit_;
     const interpret::EvalResult e = interpret::evaluateModel(
-        model_, interpret::heldOutStyle(seed_), count_, options_,
+        model_, split(), count_, options_,
         input_ == "scan" ? interpret::EvalInput::kScan : interpret::EvalInput::kVector);
-    std::printf("held-out style split: %d sketches (seed %llu, %s input)", e.count,
+    std::printf("%s style split: %d sketches (seed %llu, %s input)", style_.c_str(), e.count,
                 static_cast<unsigned long long>(seed_), input_.c_str());
     if (e.unreadable > 0) std::printf(", %d refused as unreadable", e.unreadable);
     std::printf("\n\n");
@@ -57,13 +64,22 @@ class EvalCommand : public Command {
     std::printf("median interpretation time: %.1f ms\n", e.median_ms);
     if (!json_.empty()) exporter::writeTextFile(json_, e.toJson().dump(2) + "\n");
     if (!sheet_.empty()) {
-      interpret::writeEvalSheet(sheet_, model_, interpret::heldOutStyle(seed_), sheet_count_);
+      interpret::writeEvalSheet(sheet_, model_, split(), sheet_count_);
       std::printf("wrote %s\n", sheet_.c_str());
     }
     return 0;
   }
 
  private:
+  synth::SynthOptions split() const {
+    if (style_ == "held-out") return interpret::heldOutStyle(seed_);
+    nlohmann::json metadata;
+    interpret::loadModel(model_, &metadata);
+    if (!metadata.contains("train_config")) throw InputError(model_ + " does not record its training config");
+    return interpret::trainingSynthOptions(interpret::TrainConfig::fromJson(metadata["train_config"]), seed_);
+  }
+
+  std::string style_ = "held-out";
   std::string model_ = MANNEQUIN_DEFAULT_MODEL, json_, sheet_, input_ = "vector";
   int sheet_count_ = 8;
   interpret::InterpretOptions options_;
