@@ -14,7 +14,7 @@ class TrainCommand : public Command {
     CLI::App* sub = parent.add_subcommand("train", "Train the Sketch Interpreter on synthetic sketches made on the fly");
     sub->add_option("--config", config_, "Training config JSON (models/configs/*.json; docs/model-card.md)")->required();
     sub->add_flag("--resume", resume_, "Continue from the run folder's last checkpoint");
-    sub->add_option("--steps", steps_, "Override the config's number of steps");
+    sub->add_option("--steps", steps_, "Override the config's number of steps")->check(CLI::Range(1, 100000000));
     sub->add_option("--run-dir", run_dir_, "Override the config's run folder");
     sub->add_option("--model-out", model_out_, "Override where the final model is written");
     return sub;

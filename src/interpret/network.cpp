@@ -60,15 +60,28 @@ nlohmann::json NetworkConfig::toJson() const {
 }
 
 NetworkConfig NetworkConfig::fromJson(const nlohmann::json& j) {
+  if (!j.is_object()) throw InputError("network config must be a JSON object, like models/configs/full.json's \"network\"");
   NetworkConfig c;
-  try {
-    if (j.contains("raster_size")) c.raster_size = j.at("raster_size").get<int>();
-    if (j.contains("widths")) c.widths = j.at("widths").get<std::array<int, 4>>();
-    if (j.contains("lifter_hidden")) c.lifter_hidden = j.at("lifter_hidden").get<int>();
-    if (j.contains("lifter_input")) c.lifter_input = j.at("lifter_input").get<std::string>();
-    if (j.contains("depth_signs")) c.depth_signs = j.at("depth_signs").get<bool>();
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(std::string("network config: ") + e.what());
+  for (const auto& [key, value] : j.items()) {
+    try {
+      if (key == "raster_size") {
+        c.raster_size = value.get<int>();
+      } else if (key == "widths") {
+        c.widths = value.get<std::array<int, 4>>();
+      } else if (key == "lifter_hidden") {
+        c.lifter_hidden = value.get<int>();
+      } else if (key == "lifter_input") {
+        c.lifter_input = value.get<std::string>();
+      } else if (key == "depth_signs") {
+        c.depth_signs = value.get<bool>();
+      } else {
+        throw InputError("network config: unknown field \"" + key +
+                         "\" (known: raster_size, widths, lifter_hidden, lifter_input, depth_signs)");
+      }
+    } catch (const nlohmann::json::exception&) {
+      throw InputError("network config: \"" + key + "\" has the wrong type (" + value.dump() +
+                       "); see models/configs/*.json for examples");
+    }
   }
   std::string why;
   if (!c.isValid(&why)) throw InputError(why);

@@ -284,8 +284,13 @@ void readFields(const json& j, Target& target, VisitFields&& visit_fields, const
     bool known = false;
     visit_fields(target, [&](const char* name, auto& field) {
       if (key != name) return;
-      field = value.template get<std::decay_t<decltype(field)>>();
       known = true;
+      try {
+        field = value.template get<std::decay_t<decltype(field)>>();
+      } catch (const json::exception&) {
+        throw InputError("train config: " + what + " \"" + key + "\" has the wrong type (" + value.dump() +
+                         "); see models/configs/*.json for examples");
+      }
     });
     if (!known) throw InputError("train config: unknown " + what + " \"" + key + "\"");
   }
@@ -371,6 +376,15 @@ TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log) {
   fs::create_directories(run_dir);
   const fs::path checkpoint = run_dir / "checkpoint.pt", optimizer_file = run_dir / "optimizer.pt",
                  state_file = run_dir / "state.json", log_csv = run_dir / "log.csv";
+  // A fresh start would overwrite the run's log and, at its first
+  // checkpoint, its weights: that takes --resume or another folder.
+  if (!resume && fs::exists(state_file)) {
+    std::ifstream in(state_file);
+    const json state = json::parse(in, nullptr, false);
+    const std::string at = state.is_object() && state.contains("step") ? " at step " + state["step"].dump() : "";
+    throw InputError(run_dir.string() + " already holds a run" + at +
+                     ": add --resume to continue it, or give another --run-dir (or remove the folder) to start anew");
+  }
   InterpreterNet net(config.network);
   torch::optim::Adam optimizer(net->parameters(), torch::optim::AdamOptions(config.learning_rate));
   int step = 0;

@@ -102,9 +102,17 @@ TEST_F(TinyModel, WarmStartCopiesTheWeightsThatMatch) {
   EXPECT_TRUE(torch::allclose(pa["heatmap_head.weight"], pb["heatmap_head.weight"], 1e-5, 1e-7));
   EXPECT_NE(pa["lifter.0.weight"].sizes(), pb["lifter.0.weight"].sizes());
   EXPECT_TRUE(b->config().depth_signs);
-  TrainConfig missing = after;
+  TrainConfig missing = tinyConfig(dir_ / "missing");
   missing.init_from = (dir_ / "no-such-model.pt").string();
   EXPECT_THROW(train(missing, false, log), InputError);
+  // Starting anew in a folder that holds a run would overwrite it.
+  try {
+    train(after, false, log);
+    ADD_FAILURE() << "a second fresh run in the same folder was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--resume"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(fs::exists(after.model_out));
 }
 
 TEST_F(TinyModel, InterpretsFromSeveralThreadsAsFromOne) {
@@ -207,6 +215,19 @@ TEST(TrainConfig, ReadsJsonAndRejectsMistakes) {
   EXPECT_THROW(TrainConfig::fromJson(nlohmann::json::parse(R"({"stepz": 10})")), InputError);
   EXPECT_THROW(TrainConfig::fromJson(nlohmann::json::parse(R"({"augment": "extreme"})")), InputError);
   EXPECT_THROW(TrainConfig::fromJson(nlohmann::json::parse(R"({"steps": "many"})")), InputError);
+  // Each mistake is named, so the person can find it in the file.
+  auto errorOf = [](const char* text) {
+    try {
+      TrainConfig::fromJson(nlohmann::json::parse(text));
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(errorOf(R"({"steps": "many"})").find("\"steps\" has the wrong type"), std::string::npos);
+  EXPECT_NE(errorOf(R"({"loss": {"masks": [1]}})").find("\"masks\" has the wrong type"), std::string::npos);
+  EXPECT_NE(errorOf(R"({"network": {"widths": "wide"}})").find("\"widths\" has the wrong type"), std::string::npos);
+  EXPECT_NE(errorOf(R"({"network": {"raster": 96}})").find("unknown field \"raster\""), std::string::npos);
   EXPECT_THROW(TrainConfig::fromJson(nlohmann::json::parse(R"({"network": {"raster_size": 100}})")), InputError);
   EXPECT_THROW(TrainConfig::fromJson(nlohmann::json::parse(R"({"loss": {"joints4d": 1}})")), InputError);
 }
