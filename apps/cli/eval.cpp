@@ -2,8 +2,8 @@
 #include <cstdio>
 
 #include "command.h"
-#include "mannequin/export/pose_json.h"
 #include "mannequin/core/error.h"
+#include "mannequin/export/pose_json.h"
 #include "mannequin/interpret/evaluation.h"
 #include "mannequin/interpret/training.h"
 
@@ -76,7 +76,9 @@ class EvalCommand : public Command {
     nlohmann::json metadata;
     interpret::loadModel(model_, &metadata);
     if (!metadata.contains("train_config")) throw InputError(model_ + " does not record its training config");
-    return interpret::trainingSynthOptions(interpret::TrainConfig::fromJson(metadata["train_config"]), seed_);
+    synth::SynthOptions o = interpret::trainingSynthOptions(interpret::TrainConfig::fromJson(metadata["train_config"]), seed_);
+    o.raster = false;  // the interpreter draws its own raster; the training targets are not needed
+    return o;
   }
 
   std::string style_ = "held-out";
