@@ -42,8 +42,9 @@ class EvalCommand : public Command {
 
   int run() override {
     options_.fit = !no_fit_;
+    const synth::SynthOptions split = splitOptions();
     const interpret::EvalResult e = interpret::evaluateModel(
-        model_, split(), count_, options_,
+        model_, split, count_, options_,
         input_ == "scan" ? interpret::EvalInput::kScan : interpret::EvalInput::kVector);
     std::printf("%s style split: %d sketches (seed %llu, %s input)", style_.c_str(), e.count,
                 static_cast<unsigned long long>(seed_), input_.c_str());
@@ -64,14 +65,14 @@ class EvalCommand : public Command {
     std::printf("median interpretation time: %.1f ms\n", e.median_ms);
     if (!json_.empty()) exporter::writeTextFile(json_, e.toJson().dump(2) + "\n");
     if (!sheet_.empty()) {
-      interpret::writeEvalSheet(sheet_, model_, split(), sheet_count_);
+      interpret::writeEvalSheet(sheet_, model_, split, sheet_count_);
       std::printf("wrote %s\n", sheet_.c_str());
     }
     return 0;
   }
 
  private:
-  synth::SynthOptions split() const {
+  synth::SynthOptions splitOptions() const {
     if (style_ == "held-out") return interpret::heldOutStyle(seed_);
     nlohmann::json metadata;
     interpret::loadModel(model_, &metadata);

@@ -43,6 +43,10 @@ torch::Tensor everyHead(const NetworkOutput& out) {
   return loss;
 }
 
+void countSamples(benchmark::State& state) {
+  state.counters["samples/s"] = benchmark::Counter(double(kBatch) * state.iterations(), benchmark::Counter::kIsRate);
+}
+
 void BM_SynthesizeBatch(benchmark::State& state) {
   const TrainConfig config = shippedTrainConfig();
   synth::SampleGenerator g(trainingSynthOptions(config, config.seed));
@@ -50,30 +54,34 @@ void BM_SynthesizeBatch(benchmark::State& state) {
   for (auto _ : state) {
     for (int i = 0; i < kBatch; ++i) benchmark::DoNotOptimize(g.generate(index++));
   }
-  state.counters["samples/s"] = benchmark::Counter(double(kBatch) * state.iterations(), benchmark::Counter::kIsRate);
+  countSamples(state);
 }
 
+// The shipped network's shape, freshly initialised, in training mode, and a
+// batch to run it on, with the threads training uses.
+struct NetworkAndBatch {
+  NetworkAndBatch() : config(shippedTrainConfig()), net(config.network), batch(syntheticBatch(config)) {
+    torch::set_num_threads(2);
+    net->train();
+  }
+  TrainConfig config;
+  InterpreterNet net;
+  torch::Tensor batch;
+};
+
 void BM_Forward(benchmark::State& state) {
-  torch::set_num_threads(2);
-  const TrainConfig config = shippedTrainConfig();
-  InterpreterNet net(config.network);
-  net->train();
-  const torch::Tensor x = syntheticBatch(config);
-  for (auto _ : state) benchmark::DoNotOptimize(everyHead(net->forward(x)).item<float>());
-  state.counters["samples/s"] = benchmark::Counter(double(kBatch) * state.iterations(), benchmark::Counter::kIsRate);
+  NetworkAndBatch run;
+  for (auto _ : state) benchmark::DoNotOptimize(everyHead(run.net->forward(run.batch)).item<float>());
+  countSamples(state);
 }
 
 void BM_ForwardBackward(benchmark::State& state) {
-  torch::set_num_threads(2);
-  const TrainConfig config = shippedTrainConfig();
-  InterpreterNet net(config.network);
-  net->train();
-  const torch::Tensor x = syntheticBatch(config);
+  NetworkAndBatch run;
   for (auto _ : state) {
-    net->zero_grad();
-    everyHead(net->forward(x)).backward();
+    run.net->zero_grad();
+    everyHead(run.net->forward(run.batch)).backward();
   }
-  state.counters["samples/s"] = benchmark::Counter(double(kBatch) * state.iterations(), benchmark::Counter::kIsRate);
+  countSamples(state);
 }
 
 BENCHMARK(BM_SynthesizeBatch)->Unit(benchmark::kMillisecond)->MinTime(3.0)->UseRealTime();

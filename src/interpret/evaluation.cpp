@@ -115,18 +115,19 @@ EvalResult evaluateModel(const std::string& model_path, const synth::SynthOption
       px += (to_input.applyInverse(r.detected[j]) - s.drawn.rendered.joints_image[j]).norm();
     }
     e.joint2d_px += px / body::kJointCount * (512.0 / split.canvas);
-    // Flat reference: the true camera-frame joints with their depth removed.
-    body::JointPositions flat = s.drawn.rendered.joints_camera, truth = s.drawn.rendered.joints_camera;
-    for (auto& p : flat) p.z() = 0;
-    const Eigen::MatrixX3d fp = eval::selectJoints(flat, eval::limbJoints()), tp = eval::selectJoints(truth, eval::limbJoints());
-    e.flat_pa_mpjpe_limbs += eval::meanDistance(eval::similarityAlignment(fp, tp).apply(fp), tp);
-    // Depth signs of the limb segments, each ending at one of these joints.
-    const body::JointPositions fitted =
-        body::forwardKinematics(body::Skeleton::fromShape(r.shape), r.pose).position;
+    // PA-MPJPE on the limbs of camera-frame joints against the truth.
+    const body::JointPositions& truth = s.drawn.rendered.joints_camera;
+    const Eigen::MatrixX3d tp = eval::selectJoints(truth, eval::limbJoints());
     auto limbError = [&](const body::JointPositions& joints) {
       const Eigen::MatrixX3d p = eval::selectJoints(joints, eval::limbJoints());
       return eval::meanDistance(eval::similarityAlignment(p, tp).apply(p), tp);
     };
+    // Flat reference: the true camera-frame joints with their depth removed.
+    body::JointPositions flat = truth;
+    for (auto& p : flat) p.z() = 0;
+    e.flat_pa_mpjpe_limbs += limbError(flat);
+    const body::JointPositions fitted =
+        body::forwardKinematics(body::Skeleton::fromShape(r.shape), r.pose).position;
     body::JointPositions with_true_depth = fitted, with_true_2d = truth;
     for (int j = 0; j < body::kJointCount; ++j) {
       with_true_depth[j].z() = truth[j].z() - truth[body::kPelvis].z() + fitted[body::kPelvis].z();
@@ -134,6 +135,7 @@ EvalResult evaluateModel(const std::string& model_path, const synth::SynthOption
     }
     e.true_depth_pa_mpjpe_limbs += limbError(with_true_depth);
     e.true_2d_pa_mpjpe_limbs += limbError(with_true_2d);
+    // Depth signs of the limb segments, each ending at one of these joints.
     for (int j : {body::kLeftElbow, body::kRightElbow, body::kLeftWrist, body::kRightWrist, body::kLeftKnee,
                   body::kRightKnee, body::kLeftAnkle, body::kRightAnkle}) {
       const Eigen::Vector3d t = truth[j] - truth[body::jointParent(j)];

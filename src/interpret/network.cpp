@@ -1,5 +1,7 @@
 #include "mannequin/interpret/network.h"
 
+#include "config_fields.h"
+
 #include <algorithm>
 
 #include "mannequin/core/error.h"
@@ -54,35 +56,29 @@ bool NetworkConfig::isValid(std::string* why) const {
   return true;
 }
 
+namespace {
+
+// Every field with its JSON key, for both directions of the conversion.
+template <typename Config, typename Visit>
+void visitNetworkFields(Config& c, Visit&& visit) {
+  visit("raster_size", c.raster_size);
+  visit("widths", c.widths);
+  visit("lifter_hidden", c.lifter_hidden);
+  visit("lifter_input", c.lifter_input);
+  visit("depth_signs", c.depth_signs);
+}
+
+}  // namespace
+
 nlohmann::json NetworkConfig::toJson() const {
-  return {{"raster_size", raster_size}, {"widths", widths}, {"lifter_hidden", lifter_hidden},
-          {"lifter_input", lifter_input}, {"depth_signs", depth_signs}};
+  nlohmann::json j = nlohmann::json::object();
+  visitNetworkFields(*this, [&](const char* key, const auto& value) { j[key] = value; });
+  return j;
 }
 
 NetworkConfig NetworkConfig::fromJson(const nlohmann::json& j) {
-  if (!j.is_object()) throw InputError("network config must be a JSON object, like models/configs/full.json's \"network\"");
   NetworkConfig c;
-  for (const auto& [key, value] : j.items()) {
-    try {
-      if (key == "raster_size") {
-        c.raster_size = value.get<int>();
-      } else if (key == "widths") {
-        c.widths = value.get<std::array<int, 4>>();
-      } else if (key == "lifter_hidden") {
-        c.lifter_hidden = value.get<int>();
-      } else if (key == "lifter_input") {
-        c.lifter_input = value.get<std::string>();
-      } else if (key == "depth_signs") {
-        c.depth_signs = value.get<bool>();
-      } else {
-        throw InputError("network config: unknown field \"" + key +
-                         "\" (known: raster_size, widths, lifter_hidden, lifter_input, depth_signs)");
-      }
-    } catch (const nlohmann::json::exception&) {
-      throw InputError("network config: \"" + key + "\" has the wrong type (" + value.dump() +
-                       "); see models/configs/*.json for examples");
-    }
-  }
+  detail::readFields(j, c, [](NetworkConfig& n, auto&& v) { visitNetworkFields(n, v); }, "network config", "field");
   std::string why;
   if (!c.isValid(&why)) throw InputError(why);
   return c;

@@ -1,5 +1,7 @@
 #include "mannequin/interpret/training.h"
 
+#include "config_fields.h"
+
 #include <cairo.h>
 
 #include <algorithm>
@@ -276,26 +278,6 @@ void visitLossWeights(Weights& w, Visit&& visit) {
   visit("depth_signs", w.depth_signs);
 }
 
-// Reads the keys of `j` into the fields `visit_fields` names; an unknown
-// key is an error that names it.
-template <typename Target, typename VisitFields>
-void readFields(const json& j, Target& target, VisitFields&& visit_fields, const std::string& what) {
-  for (const auto& [key, value] : j.items()) {
-    bool known = false;
-    visit_fields(target, [&](const char* name, auto& field) {
-      if (key != name) return;
-      known = true;
-      try {
-        field = value.template get<std::decay_t<decltype(field)>>();
-      } catch (const json::exception&) {
-        throw InputError("train config: " + what + " \"" + key + "\" has the wrong type (" + value.dump() +
-                         "); see models/configs/*.json for examples");
-      }
-    });
-    if (!known) throw InputError("train config: unknown " + what + " \"" + key + "\"");
-  }
-}
-
 json TrainConfig::toJson() const {
   json j = json::object(), weights = json::object();
   visitFields(*this, [&](const char* key, const auto& value) { j[key] = value; });
@@ -312,11 +294,12 @@ TrainConfig TrainConfig::fromJson(const json& j) {
     json plain = j;
     if (plain.contains("network")) c.network = NetworkConfig::fromJson(plain["network"]);
     if (plain.contains("loss")) {
-      readFields(plain["loss"], c.loss, [](LossWeights& w, auto&& v) { visitLossWeights(w, v); }, "loss weight");
+      detail::readFields(plain["loss"], c.loss, [](LossWeights& w, auto&& v) { visitLossWeights(w, v); }, "train config",
+                         "loss weight");
     }
     plain.erase("network");
     plain.erase("loss");
-    readFields(plain, c, [](TrainConfig& t, auto&& v) { visitFields(t, v); }, "field");
+    detail::readFields(plain, c, [](TrainConfig& t, auto&& v) { visitFields(t, v); }, "train config", "field");
   } catch (const json::exception& e) {
     throw InputError(std::string("train config: ") + e.what());
   }

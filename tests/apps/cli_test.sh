@@ -3,20 +3,7 @@
 # Checks the commands' outputs and that bad input gives a clear message and a non-zero exit.
 set -u
 bin="$1"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-
-# expect_error "<substring of the message>" args...
-expect_error() {
-  local want="$1"; shift
-  if "$bin" "$@" >"$tmp/out" 2>"$tmp/err"; then
-    fail "'$*' should have failed"
-  elif ! grep -qi -- "$want" "$tmp/err" "$tmp/out"; then
-    fail "'$*' error does not mention '$want': $(cat "$tmp/err")"
-  fi
-}
+source "$(dirname "$0")/cli_lib.sh"
 
 "$bin" --help >/dev/null || fail "--help"
 "$bin" presets > "$tmp/presets" || fail "presets"

@@ -6,10 +6,7 @@
 # scans as PNG, eval's options, and a tiny training run resumed.
 set -u
 bin="$1"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+source "$(dirname "$0")/cli_lib.sh"
 
 "$bin" synth --count 3 --out "$tmp/sk" --seed 5 --raster >/dev/null 2>&1 || fail "synth"
 cp "$tmp/sk/00000.svg" "$tmp/a.svg"
