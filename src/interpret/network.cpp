@@ -45,8 +45,9 @@ bool NetworkConfig::isValid(std::string* why) const {
     if (why) *why = "network: raster_size must be a multiple of 16 in [64, 256]";
     return false;
   }
-  if (std::any_of(widths.begin(), widths.end(), [](int w) { return w < 8 || w > 512; }) || lifter_hidden < 32) {
-    if (why) *why = "network: widths must be in [8, 512] and lifter_hidden >= 32";
+  if (std::any_of(widths.begin(), widths.end(), [](int w) { return w < 8 || w > 512; }) || lifter_hidden < 32 ||
+      lifter_layers < 1 || lifter_layers > 6) {
+    if (why) *why = "network: widths must be in [8, 512], lifter_hidden >= 32 and lifter_layers in [1, 6]";
     return false;
   }
   if (lifter_input != "features" && lifter_input != "proxies") {
@@ -64,6 +65,7 @@ void visitNetworkFields(Config& c, Visit&& visit) {
   visit("raster_size", c.raster_size);
   visit("widths", c.widths);
   visit("lifter_hidden", c.lifter_hidden);
+  visit("lifter_layers", c.lifter_layers);
   visit("lifter_input", c.lifter_input);
   visit("depth_signs", c.depth_signs);
 }
@@ -113,10 +115,15 @@ InterpreterNetImpl::InterpreterNetImpl(const NetworkConfig& c) : config_(c) {
         "sign_head", nn::Sequential(nn::Linear(3 * w1 + 4 + body::kJointCount, 128), nn::ReLU(true),
                                     nn::Linear(128, 64), nn::ReLU(true), nn::Linear(64, 1)));
   }
-  lifter_ = register_module(
-      "lifter", nn::Sequential(nn::Linear(lifter_in, c.lifter_hidden), nn::ReLU(true),
-                               nn::Linear(c.lifter_hidden, c.lifter_hidden), nn::ReLU(true),
-                               nn::Linear(c.lifter_hidden, lifter_out)));
+  // Named 0, 1, ... as a Sequential numbers them, so models with the
+  // default two hidden layers keep their weight names.
+  nn::Sequential lifter(nn::Linear(lifter_in, c.lifter_hidden), nn::ReLU(true));
+  for (int k = 1; k < c.lifter_layers; ++k) {
+    lifter->push_back(nn::Linear(c.lifter_hidden, c.lifter_hidden));
+    lifter->push_back(nn::ReLU(true));
+  }
+  lifter->push_back(nn::Linear(c.lifter_hidden, lifter_out));
+  lifter_ = register_module("lifter", lifter);
 }
 
 NetworkOutput InterpreterNetImpl::forward(const torch::Tensor& raster) {

@@ -151,7 +151,7 @@ class BatchProducer {
 };
 
 struct Losses {
-  torch::Tensor total, joints2d, masks, rotations, joints3d, shape, depth_signs;
+  torch::Tensor total, joints2d, masks, rotations, joints3d, shape, depth_signs, heatmaps;
 };
 
 // Bone parent(j) -> j for every joint (the pelvis points at itself).
@@ -181,10 +181,30 @@ Losses computeLosses(const NetworkOutput& out, const Batch& b, const LossWeights
   } else {
     l.depth_signs = torch::zeros({});
   }
+  l.heatmaps = w.heatmaps > 0 ? heatmapDivergence(out.heatmap_logits, b.joints2d) : torch::zeros({});
   l.total = w.joints2d * l.joints2d + w.masks * l.masks + w.rotations * l.rotations + w.joints3d * l.joints3d +
-            w.shape * l.shape + w.depth_signs * l.depth_signs;
+            w.shape * l.shape + w.depth_signs * l.depth_signs + w.heatmaps * l.heatmaps;
   return l;
 }
+
+}  // namespace
+
+torch::Tensor heatmapDivergence(const torch::Tensor& heatmap_logits, const torch::Tensor& joints) {
+  const int64_t B = heatmap_logits.size(0), J = heatmap_logits.size(1), H = heatmap_logits.size(2);
+  // Pixel centres in [-1, 1], as the soft-argmax's grid; sigma one cell.
+  const torch::Tensor grid = (torch::arange(H, heatmap_logits.options()) + 0.5) / H * 2 - 1;
+  const double sigma = 2.0 / H;
+  auto profile = [&](const torch::Tensor& coordinate) {  // [B, J] -> [B, J, H], normalised
+    const torch::Tensor p = torch::exp(-(grid.view({1, 1, H}) - coordinate.unsqueeze(2)).pow(2) / (2 * sigma * sigma));
+    return p / p.sum(2, true).clamp_min(1e-12);
+  };
+  const torch::Tensor target =
+      (profile(joints.select(2, 1)).unsqueeze(3) * profile(joints.select(2, 0)).unsqueeze(2)).view({B, J, H * H});
+  const torch::Tensor log_p = torch::log_softmax(heatmap_logits.reshape({B, J, H * H}), 2);
+  return (target * (torch::log(target.clamp_min(1e-12)) - log_p)).sum(2).mean();
+}
+
+namespace {
 
 double learningRate(const TrainConfig& c, int step) {
   if (step < c.warmup_steps) return c.learning_rate * (step + 1) / c.warmup_steps;
@@ -276,6 +296,7 @@ void visitLossWeights(Weights& w, Visit&& visit) {
   visit("joints3d", w.joints3d);
   visit("shape", w.shape);
   visit("depth_signs", w.depth_signs);
+  visit("heatmaps", w.heatmaps);
 }
 
 json TrainConfig::toJson() const {
@@ -385,7 +406,7 @@ TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log) {
       const int copied = copyMatchingWeights(loadModel(config.init_from), net);
       log << "started from " << config.init_from << ": " << copied << " tensors copied\n";
     }
-    std::ofstream(log_csv) << "step,seconds,lr,total,joints2d,masks,rotations,joints3d,shape,depth_signs\n";
+    std::ofstream(log_csv) << "step,seconds,lr,total,joints2d,masks,rotations,joints3d,shape,depth_signs,heatmaps\n";
     std::ofstream(run_dir / "config.json") << config.toJson().dump(2) << "\n";
   }
   net->train();
@@ -413,14 +434,15 @@ TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log) {
       const double eta = (config.steps - step - 1) * config.batch / std::max(rate, 1e-9);
       char line[320];
       std::snprintf(line, sizeof line,
-                    "step %d/%d  loss %.4f [j2d %.4f mask %.3f rot %.3f j3d %.4f shape %.3f sign %.3f]  lr %.1e  %.1f samples/s  ETA %s",
+                    "step %d/%d  loss %.4f [j2d %.4f mask %.3f rot %.3f j3d %.4f shape %.3f sign %.3f hm %.3f]  lr %.1e  %.1f samples/s  ETA %s",
                     step + 1, config.steps, running, l.joints2d.item<double>(), l.masks.item<double>(),
                     l.rotations.item<double>(), l.joints3d.item<double>(), l.shape.item<double>(),
-                    l.depth_signs.item<double>(), lr, rate, clock(eta).c_str());
+                    l.depth_signs.item<double>(), l.heatmaps.item<double>(), lr, rate, clock(eta).c_str());
       log << line << std::endl;
       csv << step + 1 << "," << elapsed_before + seconds << "," << lr << "," << total << "," << l.joints2d.item<double>()
           << "," << l.masks.item<double>() << "," << l.rotations.item<double>() << "," << l.joints3d.item<double>()
-          << "," << l.shape.item<double>() << "," << l.depth_signs.item<double>() << std::endl;
+          << "," << l.shape.item<double>() << "," << l.depth_signs.item<double>() << "," << l.heatmaps.item<double>()
+          << std::endl;
     }
     if ((step + 1) % config.checkpoint_every == 0 || step + 1 == config.steps) {
       atomicSave(net, checkpoint);
@@ -445,12 +467,15 @@ void writeTrainingCurve(const std::string& log_csv, const std::string& png_path)
   std::ifstream in(log_csv);
   std::string line;
   std::getline(in, line);  // header
-  std::vector<std::array<double, 10>> rows;
+  // step, seconds, lr, then the losses (logs from before the heatmap loss
+  // have one column fewer: it reads as zero and is not drawn).
+  constexpr int kColumns = 11, kLosses = kColumns - 3;
+  std::vector<std::array<double, kColumns>> rows;
   while (std::getline(in, line)) {
-    std::array<double, 10> r{};
+    std::array<double, kColumns> r{};
     std::stringstream ss(line);
     std::string cell;
-    for (int k = 0; k < 10 && std::getline(ss, cell, ','); ++k) r[k] = std::atof(cell.c_str());
+    for (int k = 0; k < kColumns && std::getline(ss, cell, ','); ++k) r[k] = std::atof(cell.c_str());
     rows.push_back(r);
   }
   if (rows.size() < 2) return;
@@ -462,7 +487,7 @@ void writeTrainingCurve(const std::string& log_csv, const std::string& png_path)
   const double max_step = rows.back()[0];
   double lo = 1e9, hi = -1e9;
   for (const auto& r : rows) {
-    for (int k = 3; k < 10; ++k) {
+    for (int k = 3; k < kColumns; ++k) {
       if (r[k] > 0) lo = std::min(lo, std::log10(r[k])), hi = std::max(hi, std::log10(r[k]));
     }
   }
@@ -488,10 +513,10 @@ void writeTrainingCurve(const std::string& log_csv, const std::string& png_path)
   std::snprintf(steps, sizeof steps, "step %d", int(max_step));
   cairo_move_to(cr, W - R - 60, H - 12);
   cairo_show_text(cr, steps);
-  const char* names[] = {"total", "joints2d", "masks", "rotations", "joints3d", "shape", "depth signs"};
-  const double colours[][3] = {{0, 0, 0},       {0.85, 0.2, 0.2},  {0.2, 0.5, 0.85}, {0.2, 0.65, 0.3},
-                               {0.9, 0.55, 0.1}, {0.55, 0.35, 0.7}, {0.4, 0.4, 0.4}};
-  for (int k = 0; k < 7; ++k) {
+  const char* names[kLosses] = {"total", "joints2d", "masks", "rotations", "joints3d", "shape", "depth signs", "heatmaps"};
+  const double colours[kLosses][3] = {{0, 0, 0},       {0.85, 0.2, 0.2},  {0.2, 0.5, 0.85}, {0.2, 0.65, 0.3},
+                                      {0.9, 0.55, 0.1}, {0.55, 0.35, 0.7}, {0.4, 0.4, 0.4},   {0.1, 0.7, 0.75}};
+  for (int k = 0; k < kLosses; ++k) {
     // A loss the model does not have (all zero) is not drawn.
     if (std::none_of(rows.begin(), rows.end(), [k](const auto& r) { return r[3 + k] > 0; })) continue;
     cairo_set_source_rgb(cr, colours[k][0], colours[k][1], colours[k][2]);

@@ -35,6 +35,8 @@ TrainConfig tinyConfig(const fs::path& dir) {
   c.network.widths = {8, 16, 24, 32};
   c.network.lifter_hidden = 64;
   c.network.depth_signs = true;
+  c.network.lifter_layers = 3;
+  c.loss.heatmaps = 0.5;
   return c;
 }
 
@@ -232,6 +234,29 @@ TEST(TrainConfig, ReadsJsonAndRejectsMistakes) {
   EXPECT_THROW(TrainConfig::fromJson(nlohmann::json::parse(R"({"loss": {"joints4d": 1}})")), InputError);
 }
 
+TEST(HeatmapLoss, IsLeastForAGaussianOnTheTrueJointAndGrowsWithTheMiss) {
+  const int H = 16;
+  const torch::Tensor truth = torch::tensor({{0.1f, -0.3f}, {-0.6f, 0.5f}}).unsqueeze(0);  // [1, 2, 2]
+  const torch::Tensor grid = (torch::arange(H).to(torch::kFloat) + 0.5) / H * 2 - 1;
+  // Logits of a Gaussian of one cell's sigma at each point: [1, 2, H, H].
+  auto gaussianAt = [&](const torch::Tensor& points) {
+    const double sigma = 2.0 / H;
+    const torch::Tensor dx = grid.view({1, 1, 1, H}) - points.select(2, 0).view({1, 2, 1, 1});
+    const torch::Tensor dy = grid.view({1, 1, H, 1}) - points.select(2, 1).view({1, 2, 1, 1});
+    return -(dx.pow(2) + dy.pow(2)) / (2 * sigma * sigma);
+  };
+  const double exact = heatmapDivergence(gaussianAt(truth), truth).item<double>();
+  const double near = heatmapDivergence(gaussianAt(truth + 0.1), truth).item<double>();
+  const double far = heatmapDivergence(gaussianAt(truth + 0.5), truth).item<double>();
+  EXPECT_NEAR(exact, 0.0, 1e-4);
+  EXPECT_GT(near, 0.05);
+  EXPECT_GT(far, 4 * near);
+  // A heatmap split between the joint and a wrong place (a left/right swap)
+  // costs more than one on the joint, though its soft-argmax may agree.
+  const torch::Tensor split = torch::logsumexp(torch::stack({gaussianAt(truth), gaussianAt(-truth)}), 0);
+  EXPECT_GT(heatmapDivergence(split, truth).item<double>(), 0.5);
+}
+
 TEST(TrainConfig, JsonRoundTripKeepsEveryField) {
   TrainConfig c;
   c.name = "round trip";
@@ -242,6 +267,7 @@ TEST(TrainConfig, JsonRoundTripKeepsEveryField) {
   c.init_from = "runs/x/model.pt";
   c.loss.depth_signs = 0.25;
   c.loss.joints3d = 7;
+  c.loss.heatmaps = 0.3;
   c.network.depth_signs = true;
   c.network.lifter_input = "proxies";
   const TrainConfig back = TrainConfig::fromJson(c.toJson());
@@ -249,6 +275,7 @@ TEST(TrainConfig, JsonRoundTripKeepsEveryField) {
   EXPECT_EQ(back.seed, c.seed);
   EXPECT_EQ(back.init_from, c.init_from);
   EXPECT_DOUBLE_EQ(back.loss.depth_signs, 0.25);
+  EXPECT_DOUBLE_EQ(back.loss.heatmaps, 0.3);
   EXPECT_TRUE(back.network.depth_signs);
   EXPECT_FALSE(back.two_piece_torso);
 }

@@ -47,6 +47,28 @@ TEST(Network, DepthSignHeadGivesOneLogitPerBone) {
   EXPECT_FALSE(NetworkConfig::fromJson(nlohmann::json::object()).depth_signs);  // older models
 }
 
+TEST(Network, DeeperLifterAddsLayersAndKeepsTheOlderNames) {
+  NetworkConfig c = tiny();
+  c.lifter_layers = 3;
+  InterpreterNet deeper(c);
+  InterpreterNet older(tiny());
+  auto lifterWeights = [](InterpreterNet& net) {
+    std::vector<std::string> names;
+    for (const auto& p : net->named_parameters()) {
+      if (p.key().rfind("lifter.", 0) == 0) names.push_back(p.key());
+    }
+    return names;
+  };
+  EXPECT_EQ(lifterWeights(deeper).size(), 8u);  // four linear layers
+  ASSERT_EQ(lifterWeights(older).size(), 6u);
+  EXPECT_EQ(lifterWeights(older), (std::vector<std::string>{"lifter.0.weight", "lifter.0.bias", "lifter.2.weight",
+                                                            "lifter.2.bias", "lifter.4.weight", "lifter.4.bias"}));
+  EXPECT_EQ(NetworkConfig::fromJson(c.toJson()).lifter_layers, 3);
+  EXPECT_EQ(NetworkConfig::fromJson(nlohmann::json::object()).lifter_layers, 2);  // older models
+  c.lifter_layers = 0;
+  EXPECT_FALSE(c.isValid());
+}
+
 TEST(Network, SampledFeaturesAreTheMapsValuesAtThePoints) {
   // Channel 0 holds each pixel's x in [-1, 1] (pixel centres), channel 1 its y.
   const int H = 16;

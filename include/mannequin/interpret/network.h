@@ -35,6 +35,7 @@ struct NetworkConfig {
   int raster_size = 128;  // input S; heatmaps and masks are S / 4
   std::array<int, 4> widths = {32, 64, 112, 160};  // encoder widths at S/4, S/8, S/16 (and the stem's)
   int lifter_hidden = 512;
+  int lifter_layers = 2;  // hidden layers of lifter_hidden units (1 to 6)
   // "features": the lifter also reads the encoder's pooled features (end to
   // end); "proxies": only joints, confidence and part masks (STRAPS-like).
   std::string lifter_input = "features";

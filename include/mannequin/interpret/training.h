@@ -8,7 +8,9 @@
 // through batched forward kinematics (L1, metres), shape (squared error),
 // depth signs (cross entropy per bone, weighted by how much the bone leaves
 // the image plane, |dz| / length, so near-flat bones whose sign does not
-// matter do not count).
+// matter do not count), and optionally the heatmaps themselves (divergence
+// from a Gaussian at the true joint: soft-argmax alone lets a heatmap split
+// between two candidates, a left/right swap, and land between them).
 // Checkpoints and a CSV log go to run_dir; the final weights to model_out.
 #pragma once
 
@@ -25,7 +27,15 @@ namespace mannequin::interpret {
 
 struct LossWeights {
   double joints2d = 10.0, masks = 1.0, rotations = 1.0, joints3d = 5.0, shape = 0.02, depth_signs = 1.0;
+  // Off in the configs of models trained before it existed.
+  double heatmaps = 0.0;
 };
+
+// KL divergence of each joint's heatmap (softmax over its H x H cells) from
+// a Gaussian of one cell's sigma centred on the true joint, averaged over
+// joints and batch. heatmap_logits [B, 24, H, H]; joints [B, 24, 2] in
+// [-1, 1] over the raster (x right, y down), as NetworkOutput::joints.
+torch::Tensor heatmapDivergence(const torch::Tensor& heatmap_logits, const torch::Tensor& joints);
 
 struct TrainConfig {
   std::string name = "interpreter";
