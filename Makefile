@@ -32,8 +32,10 @@ test: build
 
 # The unit and API tests (server in-process, `mannequin serve`, the
 # bad-input suite) under AddressSanitizer + UndefinedBehaviorSanitizer. Our
-# code is instrumented; libtorch is Debian's build and is not, so a fault
-# inside it is not caught, but everything we hand it and get back is.
+# code is instrumented (the test files themselves with ASan only, which
+# makes the build a few minutes shorter; tests/CMakeLists.txt); libtorch is
+# Debian's build and is not, so a fault inside it is not caught, but
+# everything we hand it and get back is.
 SANITIZER_ENV = ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1 \
                 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
                 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitizers/lsan.supp:print_suppressions=0

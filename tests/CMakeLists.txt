@@ -13,6 +13,12 @@ function(mannequin_add_test name)
   target_compile_definitions(${name} PRIVATE
     MANNEQUIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}" MANNEQUIN_BINARY_DIR="${PROJECT_BINARY_DIR}")
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+  if(MANNEQUIN_SANITIZE)
+    # The test code itself under AddressSanitizer only: UBSan's checks in
+    # gtest's and Eigen's inlined templates make a test file compile about
+    # half again as long, and the code under test keeps both sanitizers.
+    target_compile_options(${name} PRIVATE -fno-sanitize=undefined)
+  endif()
   gtest_discover_tests(${name} PROPERTIES LABELS ${ARG_LABEL} DISCOVERY_TIMEOUT 60)
 endfunction()
 

@@ -5,6 +5,10 @@
 #   kinematics_wasm_parity   wasm gives the native results within 1e-6
 #   kinematics_wasm_api      the typed JS API's behaviour (limits, pins, errors)
 # Included by tests/kinematics/CMakeLists.txt.
+# The sanitizer build runs only the unit and API tests: nothing here.
+if(MANNEQUIN_SANITIZE)
+  return()
+endif()
 find_program(MANNEQUIN_NODE node)
 find_program(MANNEQUIN_EMXX em++)
 if(NOT MANNEQUIN_NODE OR NOT MANNEQUIN_EMXX)
