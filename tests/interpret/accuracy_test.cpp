@@ -10,18 +10,18 @@
 namespace mannequin::interpret {
 namespace {
 
-// Measured at shipping (docs/model-card.md, interpreter-v3) plus a margin
+// Measured at shipping (docs/model-card.md, interpreter-v4) plus a margin
 // of about 10%.
-constexpr double kMaxPaMpjpeLimbs = 0.147;  // metres (measured 0.133 on 150 sketches)
-constexpr double kMaxMpjpe = 0.148;         // metres (0.134)
-constexpr double kMaxJoint2dPx = 22.0;      // pixels of a 512-pixel canvas (19.9)
+constexpr double kMaxPaMpjpeLimbs = 0.151;  // metres (measured 0.137 on 150 sketches)
+constexpr double kMaxMpjpe = 0.150;         // metres (0.136)
+constexpr double kMaxJoint2dPx = 19.0;      // pixels of a 512-pixel canvas (17.3)
 constexpr double kMaxChamfer = 0.067;       // metres (0.061)
 // Limbs that truly leave the image plane by > 30% of their length and come
 // out pointing the right way (toward or away from the viewer); chance is 0.5.
-constexpr double kMinDepthSignAccuracy = 0.78;  // (0.826 of 776)
+constexpr double kMinDepthSignAccuracy = 0.78;  // (0.820 of 776)
 // The same split drawn into images and traced back, as `infer` reads PNG
-// scans (measured 0.135 on 150 sketches).
-constexpr double kMaxScanPaMpjpeLimbs = 0.148;
+// scans (measured 0.138 on 150 sketches).
+constexpr double kMaxScanPaMpjpeLimbs = 0.152;
 
 const std::string kModel = std::string(MANNEQUIN_SOURCE_DIR) + "/models/interpreter.pt";
 
