@@ -10,7 +10,8 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 option(MANNEQUIN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(MANNEQUIN_BUILD_TESTS "Build the tests" ON)
 option(MANNEQUIN_BUILD_BENCH "Build the benchmarks" ON)
-# The sanitizer build leaves out libtorch (not built with the sanitizers).
+# Off: no interpret module. The sanitizer build keeps it (Debian's libtorch
+# is not instrumented, our code around it is); the fuzz build turns it off.
 option(MANNEQUIN_WITH_TORCH "Build the interpret module (libtorch)" ON)
 # `make fuzz`: clang, every library instrumented for libFuzzer + ASan + UBSan,
 # and only the fuzz targets (tests/fuzz) built; no libtorch.
