@@ -27,6 +27,7 @@ class EvalCommand : public Command {
         ->capture_default_str()
         ->check(CLI::Range(0.5, 1.0));
     sub->add_flag("--no-fit", no_fit_, "Skip the 2D fitting step");
+    sub->add_flag("--no-mirror-average", no_mirror_, "Read each sketch once, not also its mirror image");
     sub->add_option("--input", input_,
                     "vector: the strokes as they are (SVG, sketch JSON); scan: each drawn into a 768 px image and "
                     "traced back, as infer reads a PNG")
@@ -42,6 +43,7 @@ class EvalCommand : public Command {
 
   int run() override {
     options_.fit = !no_fit_;
+    options_.mirror_average = !no_mirror_;
     const synth::SynthOptions split = splitOptions();
     const interpret::EvalResult e = interpret::evaluateModel(
         model_, split, count_, options_,
@@ -86,7 +88,7 @@ class EvalCommand : public Command {
   std::string model_ = MANNEQUIN_DEFAULT_MODEL, json_, sheet_, input_ = "vector";
   int sheet_count_ = 8;
   interpret::InterpretOptions options_;
-  bool no_fit_ = false;
+  bool no_fit_ = false, no_mirror_ = false;
   int count_ = 500;
   std::uint64_t seed_ = 900001;
 };

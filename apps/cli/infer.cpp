@@ -24,6 +24,8 @@ class InferCommand : public Command {
     sub->add_option("--model", model_, "Interpreter model")->capture_default_str();
     sub->add_flag("--glb", glb_, "Also write <stem>.glb (the mannequin in the sketch's camera frame)");
     sub->add_flag("--no-fit", no_fit_, "Skip the 2D fitting step (the network's lifted pose)");
+    sub->add_flag("--no-mirror-average", no_mirror_,
+                  "Read each sketch once, not also its mirror image (faster, a little less accurate)");
     return sub;
   }
 
@@ -34,6 +36,7 @@ class InferCommand : public Command {
     interpret::Interpreter interpreter(model_);
     interpret::InterpretOptions options;
     options.fit = !no_fit_;
+    options.mirror_average = !no_mirror_;
     int failures = 0;
     for (const std::string& file : files_) {
       try {
@@ -55,7 +58,7 @@ class InferCommand : public Command {
  private:
   std::vector<std::string> files_;
   std::string out_ = "out", model_ = MANNEQUIN_DEFAULT_MODEL;
-  bool glb_ = false, no_fit_ = false;
+  bool glb_ = false, no_fit_ = false, no_mirror_ = false;
 };
 
 MANNEQUIN_REGISTER_COMMAND(InferCommand, 60)

@@ -3,6 +3,8 @@
 // the network's forward pass with gradients, and forward + backward, with
 // the two threads training uses. The network's shape and the data options
 // are the shipped model's (models/interpreter.pt); its weights are not needed.
+// The network runs with its trunk in float32 (/bfloat16:0) and in bfloat16
+// (/bfloat16:1; on CPUs without AVX512-BF16 both are float32).
 #include <benchmark/benchmark.h>
 
 #include <cstring>
@@ -58,9 +60,15 @@ void BM_SynthesizeBatch(benchmark::State& state) {
 }
 
 // The shipped network's shape, freshly initialised, in training mode, and a
-// batch to run it on, with the threads training uses.
+// batch to run it on, with the threads training uses. The benchmark's
+// argument picks the trunk's precision: 0 float32, 1 bfloat16.
+TrainConfig withPrecision(TrainConfig config, int64_t bfloat16) {
+  config.network.precision = bfloat16 ? "bfloat16" : "float32";
+  return config;
+}
 struct NetworkAndBatch {
-  NetworkAndBatch() : config(shippedTrainConfig()), net(config.network), batch(syntheticBatch(config)) {
+  explicit NetworkAndBatch(const benchmark::State& state)
+      : config(withPrecision(shippedTrainConfig(), state.range(0))), net(config.network), batch(syntheticBatch(config)) {
     torch::set_num_threads(2);
     net->train();
   }
@@ -70,13 +78,13 @@ struct NetworkAndBatch {
 };
 
 void BM_Forward(benchmark::State& state) {
-  NetworkAndBatch run;
+  NetworkAndBatch run(state);
   for (auto _ : state) benchmark::DoNotOptimize(everyHead(run.net->forward(run.batch)).item<float>());
   countSamples(state);
 }
 
 void BM_ForwardBackward(benchmark::State& state) {
-  NetworkAndBatch run;
+  NetworkAndBatch run(state);
   for (auto _ : state) {
     run.net->zero_grad();
     everyHead(run.net->forward(run.batch)).backward();
@@ -85,8 +93,8 @@ void BM_ForwardBackward(benchmark::State& state) {
 }
 
 BENCHMARK(BM_SynthesizeBatch)->Unit(benchmark::kMillisecond)->MinTime(3.0)->UseRealTime();
-BENCHMARK(BM_Forward)->Unit(benchmark::kMillisecond)->MinTime(3.0)->UseRealTime();
-BENCHMARK(BM_ForwardBackward)->Unit(benchmark::kMillisecond)->MinTime(5.0)->UseRealTime();
+BENCHMARK(BM_Forward)->ArgName("bfloat16")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(3.0)->UseRealTime();
+BENCHMARK(BM_ForwardBackward)->ArgName("bfloat16")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(5.0)->UseRealTime();
 
 }  // namespace
 }  // namespace mannequin::interpret

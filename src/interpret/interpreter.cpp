@@ -1,6 +1,7 @@
 #include "mannequin/interpret/interpreter.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -98,6 +99,80 @@ body::Pose poseFromRotations(const torch::Tensor& rotations6d) {
   return body::clampToLimits(pose);
 }
 
+// What the network reads from one raster of a batch: joints in [-1, 1]
+// over the raster (x right, y down), their confidence, the probability
+// that bone parent(j) -> j points toward the viewer (0.5 without a
+// depth-sign head), the lifted pose (camera frame) and the shape vector.
+struct NetworkReading {
+  body::JointArray<Eigen::Vector2d> joints;
+  body::JointArray<double> confidence{}, toward_viewer{};
+  body::Pose lifted;
+  std::array<float, kShapeSize> shape{};
+};
+
+NetworkReading readBatchItem(const NetworkOutput& out, int64_t item) {
+  NetworkReading reading;
+  const torch::Tensor joints = out.joints[item].contiguous(), conf = out.confidence[item].contiguous();
+  const auto xy = joints.accessor<float, 2>();
+  const auto c = conf.accessor<float, 1>();
+  for (int j = 0; j < body::kJointCount; ++j) {
+    reading.joints[j] = Eigen::Vector2d(xy[j][0], xy[j][1]);
+    reading.confidence[j] = std::clamp<double>(c[j], 0.0, 1.0);
+  }
+  reading.toward_viewer.fill(0.5);
+  if (out.depth_sign_logits.defined()) {
+    const torch::Tensor p = torch::sigmoid(out.depth_sign_logits[item]).contiguous();
+    const auto probability = p.accessor<float, 1>();
+    for (int j = 0; j < body::kJointCount; ++j) reading.toward_viewer[j] = probability[j];
+  }
+  reading.lifted = poseFromRotations(out.rotations6d.narrow(0, item, 1));
+  const torch::Tensor shape = out.shape[item].contiguous();
+  std::copy_n(shape.data_ptr<float>(), kShapeSize, reading.shape.begin());
+  return reading;
+}
+
+// The reading of the mirror image (columns reversed) mapped back onto the
+// sketch: x negated, left and right swapped, the pose mirrored (the depth
+// of every bone is unchanged by a left-right mirror).
+NetworkReading unmirrored(const NetworkReading& m) {
+  NetworkReading r = m;
+  for (int j = 0; j < body::kJointCount; ++j) {
+    const int k = body::mirroredJoint(j);
+    r.joints[j] = Eigen::Vector2d(-m.joints[k].x(), m.joints[k].y());
+    r.confidence[j] = m.confidence[k];
+    r.toward_viewer[j] = m.toward_viewer[k];
+  }
+  r.lifted = body::mirrorPose(m.lifted);
+  return r;
+}
+
+// Two readings of one sketch averaged: joints where both put them within
+// `agree` (raster units of [-1, 1]); elsewhere the two found different
+// strokes (typically a left-right confusion) and their midpoint would be on
+// neither, so the more confident reading's joint stands. Rotations are
+// averaged as sign-aligned quaternions, then kept within limits. Symmetric
+// in a and b, so a mirrored drawing reads as the mirrored figure.
+NetworkReading averaged(const NetworkReading& a, const NetworkReading& b, double agree) {
+  NetworkReading r = a;
+  for (int j = 0; j < body::kJointCount; ++j) {
+    if ((a.joints[j] - b.joints[j]).norm() < agree) {
+      r.joints[j] = (a.joints[j] + b.joints[j]) / 2;
+      r.confidence[j] = (a.confidence[j] + b.confidence[j]) / 2;
+    } else if (b.confidence[j] > a.confidence[j]) {
+      r.joints[j] = b.joints[j];
+      r.confidence[j] = b.confidence[j];
+    }
+    r.toward_viewer[j] = (a.toward_viewer[j] + b.toward_viewer[j]) / 2;
+    const Eigen::Quaterniond& p = a.lifted.rotation[j];
+    Eigen::Quaterniond q = b.lifted.rotation[j];
+    if (p.dot(q) < 0) q.coeffs() = -q.coeffs();
+    r.lifted.rotation[j] = Eigen::Quaterniond(p.coeffs() + q.coeffs()).normalized();
+  }
+  r.lifted = body::clampToLimits(r.lifted);
+  for (int k = 0; k < kShapeSize; ++k) r.shape[k] = (a.shape[k] + b.shape[k]) / 2;
+  return r;
+}
+
 // Each stroke's body part: a vote of the mask labels under its visible nodes.
 std::vector<std::optional<body::BodyPart>> strokeParts(const sketch::Sketch& input, const torch::Tensor& mask_logits,
                                                        const sketch::SimilarityTransform& to_raster, int S) {
@@ -190,32 +265,30 @@ InterpretResult Interpreter::interpret(const sketch::Sketch& input, const Interp
   }
   const auto t1 = Clock::now();
 
+  // With mirror_average the network also reads the mirror image and the
+  // two readings are averaged: a second opinion whose errors are not the
+  // first one's (training saw every pose mirrored, so both are in its range).
   NetworkOutput out;
   {
     torch::NoGradGuard no_grad;
-    const torch::Tensor x = torch::from_blob(raster.data(), {1, 1, S, S}, torch::kFloat32);
+    torch::Tensor x = torch::from_blob(raster.data(), {1, 1, S, S}, torch::kFloat32);
+    if (options.mirror_average) x = torch::cat({x, x.flip({3})}, 0);
     out = impl_->net->forward(x);
   }
-  const auto joints = out.joints.accessor<float, 3>();
-  const auto conf = out.confidence.accessor<float, 2>();
+  NetworkReading reading = readBatchItem(out, 0);
+  if (options.mirror_average) {
+    const double agree = 2.0 * options.mirror_agreement_px / S;  // raster pixels -> [-1, 1]
+    reading = averaged(reading, unmirrored(readBatchItem(out, 1)), agree);
+  }
   body::JointArray<Eigen::Vector2d> detected_raster;
   for (int j = 0; j < body::kJointCount; ++j) {
-    detected_raster[j] = Eigen::Vector2d((joints[0][j][0] + 1) / 2 * S, (joints[0][j][1] + 1) / 2 * S);
+    detected_raster[j] = (reading.joints[j] + Eigen::Vector2d::Ones()) / 2 * S;
     r.detected[j] = to_raster.applyInverse(detected_raster[j]);
-    r.confidence[j] = std::clamp<double>(conf[0][j], 0.0, 1.0);
+    r.confidence[j] = reading.confidence[j];
   }
-  // Probability that bone parent(j) -> j points toward the viewer; 0.5
-  // (no opinion) for models without the depth-sign head.
-  body::JointArray<double> toward_viewer;
-  toward_viewer.fill(0.5);
-  if (out.depth_sign_logits.defined()) {
-    const torch::Tensor p = torch::sigmoid(out.depth_sign_logits[0]).to(torch::kFloat32).contiguous();
-    const auto probability = p.accessor<float, 1>();
-    for (int j = 0; j < body::kJointCount; ++j) toward_viewer[j] = probability[j];
-  }
-  r.lifted = poseFromRotations(out.rotations6d);
-  const torch::Tensor shape = out.shape[0].contiguous();
-  r.shape = shapeFromVector(shape.data_ptr<float>());
+  const body::JointArray<double>& toward_viewer = reading.toward_viewer;
+  r.lifted = reading.lifted;
+  r.shape = shapeFromVector(reading.shape.data());
   r.stroke_parts = strokeParts(input, out.mask_logits, to_raster, S);
   const auto t2 = Clock::now();
 

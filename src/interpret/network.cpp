@@ -1,8 +1,11 @@
 #include "mannequin/interpret/network.h"
 
 #include "config_fields.h"
+#include "heatmap_grid.h"
 
 #include <algorithm>
+
+#include <ATen/autocast_mode.h>
 
 #include "mannequin/core/error.h"
 
@@ -38,7 +41,41 @@ struct ResidualBlockImpl : nn::Module {
 };
 TORCH_MODULE(ResidualBlock);
 
+// Within its scope the CPU's matrix products and convolutions run in
+// bfloat16 (autocast casts the float32 weights on the fly). Autocast state
+// is per thread, so concurrent interpretations do not see each other's.
+class Bfloat16Scope {
+ public:
+  explicit Bfloat16Scope(bool on) : on_(on) {
+    if (!on_) return;
+    was_enabled_ = at::autocast::is_cpu_enabled();
+    was_dtype_ = at::autocast::get_autocast_cpu_dtype();
+    at::autocast::set_cpu_enabled(true);
+    at::autocast::set_autocast_cpu_dtype(at::kBFloat16);
+  }
+  ~Bfloat16Scope() {
+    if (!on_) return;
+    at::autocast::set_cpu_enabled(was_enabled_);
+    at::autocast::set_autocast_cpu_dtype(was_dtype_);
+    if (!was_enabled_) at::autocast::clear_cache();  // the weights' casts are stale after a step
+  }
+  Bfloat16Scope(const Bfloat16Scope&) = delete;
+  Bfloat16Scope& operator=(const Bfloat16Scope&) = delete;
+
+ private:
+  bool on_, was_enabled_ = false;
+  at::ScalarType was_dtype_ = at::kBFloat16;
+};
+
 }  // namespace
+
+bool bfloat16Available() {
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+  return __builtin_cpu_supports("avx512bf16");
+#else
+  return false;
+#endif
+}
 
 bool NetworkConfig::isValid(std::string* why) const {
   if (raster_size < 64 || raster_size > 256 || raster_size % 16 != 0) {
@@ -52,6 +89,10 @@ bool NetworkConfig::isValid(std::string* why) const {
   }
   if (lifter_input != "features" && lifter_input != "proxies") {
     if (why) *why = "network: lifter_input must be \"features\" or \"proxies\"";
+    return false;
+  }
+  if (precision != "float32" && precision != "bfloat16") {
+    if (why) *why = "network: precision must be \"float32\" or \"bfloat16\"";
     return false;
   }
   return true;
@@ -68,6 +109,7 @@ void visitNetworkFields(Config& c, Visit&& visit) {
   visit("lifter_layers", c.lifter_layers);
   visit("lifter_input", c.lifter_input);
   visit("depth_signs", c.depth_signs);
+  visit("precision", c.precision);
 }
 
 }  // namespace
@@ -128,15 +170,23 @@ InterpreterNetImpl::InterpreterNetImpl(const NetworkConfig& c) : config_(c) {
 
 NetworkOutput InterpreterNetImpl::forward(const torch::Tensor& raster) {
   namespace F = torch::nn::functional;
-  const torch::Tensor x0 = stem_->forward(raster);  // S/2
-  const torch::Tensor x1 = down1_->forward(x0);     // S/4
-  const torch::Tensor x2 = down2_->forward(x1);     // S/8
-  const torch::Tensor x3 = down3_->forward(x2);     // S/16
-  auto upsample = [](const torch::Tensor& t) {
-    return F::interpolate(t, F::InterpolateFuncOptions().scale_factor(std::vector<double>{2, 2}).mode(torch::kNearest));
-  };
-  const torch::Tensor y2 = up2_->forward(torch::cat({upsample(x3), x2}, 1));
-  const torch::Tensor y1 = up1_->forward(torch::cat({upsample(y2), x1}, 1));
+  torch::Tensor x3, y1;  // encoder output at S/16 and decoder output at S/4, float32
+  {
+    const Bfloat16Scope trunk_precision(config_.precision == "bfloat16" && bfloat16Available());
+    const torch::Tensor x0 = stem_->forward(raster);  // S/2
+    const torch::Tensor x1 = down1_->forward(x0);     // S/4
+    const torch::Tensor x2 = down2_->forward(x1);     // S/8
+    x3 = down3_->forward(x2);                         // S/16
+    auto upsample = [](const torch::Tensor& t) {
+      return F::interpolate(t,
+                            F::InterpolateFuncOptions().scale_factor(std::vector<double>{2, 2}).mode(torch::kNearest));
+    };
+    const torch::Tensor y2 = up2_->forward(torch::cat({upsample(x3), x2}, 1));
+    y1 = up1_->forward(torch::cat({upsample(y2), x1}, 1));
+  }
+  // The heads, the soft-argmax and the lifter need float32's resolution.
+  x3 = x3.to(torch::kFloat);
+  y1 = y1.to(torch::kFloat);
 
   NetworkOutput out;
   out.heatmap_logits = heatmap_head_->forward(y1);
@@ -145,7 +195,7 @@ NetworkOutput InterpreterNetImpl::forward(const torch::Tensor& raster) {
   // Soft-argmax over pixel centres mapped to [-1, 1].
   const torch::Tensor prob = torch::softmax(out.heatmap_logits.view({B, body::kJointCount, H * H}), 2)
                                  .view({B, body::kJointCount, H, H});
-  const torch::Tensor grid = (torch::arange(H, raster.options()) + 0.5) / H * 2 - 1;
+  const torch::Tensor grid = detail::heatmapCellCentres(H, raster.options());
   const torch::Tensor x = (prob.sum(2) * grid).sum(2), y = (prob.sum(3) * grid).sum(2);
   out.joints = torch::stack({x, y}, 2);
   // Confidence: probability mass in a 3 x 3 window around the peak.

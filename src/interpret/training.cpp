@@ -1,10 +1,12 @@
 #include "mannequin/interpret/training.h"
 
 #include "config_fields.h"
+#include "heatmap_grid.h"
 
 #include <cairo.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
@@ -14,6 +16,7 @@
 #include <mutex>
 #include <numbers>
 #include <sstream>
+#include <string>
 #include <thread>
 
 #include "mannequin/core/error.h"
@@ -154,6 +157,27 @@ struct Losses {
   torch::Tensor total, joints2d, masks, rotations, joints3d, shape, depth_signs, heatmaps;
 };
 
+// Every loss term once, in the order of log.csv's columns after "total":
+// its column, its tag on the progress line, its label and colour on the
+// training curve. A new loss is one more row.
+struct LossTerm {
+  const char* column;
+  const char* tag;
+  const char* label;
+  torch::Tensor Losses::*value;
+  double rgb[3];
+};
+const LossTerm kLossTerms[] = {
+    {"joints2d", "j2d", "joints2d", &Losses::joints2d, {0.85, 0.2, 0.2}},
+    {"masks", "mask", "masks", &Losses::masks, {0.2, 0.5, 0.85}},
+    {"rotations", "rot", "rotations", &Losses::rotations, {0.2, 0.65, 0.3}},
+    {"joints3d", "j3d", "joints3d", &Losses::joints3d, {0.9, 0.55, 0.1}},
+    {"shape", "shape", "shape", &Losses::shape, {0.55, 0.35, 0.7}},
+    {"depth_signs", "sign", "depth signs", &Losses::depth_signs, {0.4, 0.4, 0.4}},
+    {"heatmaps", "hm", "heatmaps", &Losses::heatmaps, {0.1, 0.7, 0.75}},
+};
+constexpr int kLossTermCount = sizeof kLossTerms / sizeof kLossTerms[0];
+
 // Bone parent(j) -> j for every joint (the pelvis points at itself).
 torch::Tensor parentIndex() {
   std::vector<int64_t> parent(body::kJointCount, 0);
@@ -191,8 +215,8 @@ Losses computeLosses(const NetworkOutput& out, const Batch& b, const LossWeights
 
 torch::Tensor heatmapDivergence(const torch::Tensor& heatmap_logits, const torch::Tensor& joints) {
   const int64_t B = heatmap_logits.size(0), J = heatmap_logits.size(1), H = heatmap_logits.size(2);
-  // Pixel centres in [-1, 1], as the soft-argmax's grid; sigma one cell.
-  const torch::Tensor grid = (torch::arange(H, heatmap_logits.options()) + 0.5) / H * 2 - 1;
+  // Sigma one cell.
+  const torch::Tensor grid = detail::heatmapCellCentres(H, heatmap_logits.options());
   const double sigma = 2.0 / H;
   auto profile = [&](const torch::Tensor& coordinate) {  // [B, J] -> [B, J, H], normalised
     const torch::Tensor p = torch::exp(-(grid.view({1, 1, H}) - coordinate.unsqueeze(2)).pow(2) / (2 * sigma * sigma));
@@ -406,7 +430,10 @@ TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log) {
       const int copied = copyMatchingWeights(loadModel(config.init_from), net);
       log << "started from " << config.init_from << ": " << copied << " tensors copied\n";
     }
-    std::ofstream(log_csv) << "step,seconds,lr,total,joints2d,masks,rotations,joints3d,shape,depth_signs,heatmaps\n";
+    std::ofstream header(log_csv);
+    header << "step,seconds,lr,total";
+    for (const LossTerm& t : kLossTerms) header << "," << t.column;
+    header << "\n";
     std::ofstream(run_dir / "config.json") << config.toJson().dump(2) << "\n";
   }
   net->train();
@@ -432,17 +459,19 @@ TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log) {
     if ((step + 1) % config.log_every == 0 || step + 1 == config.steps) {
       const double rate = (step + 1 - first) * config.batch / std::max(seconds, 1e-9);
       const double eta = (config.steps - step - 1) * config.batch / std::max(rate, 1e-9);
-      char line[320];
-      std::snprintf(line, sizeof line,
-                    "step %d/%d  loss %.4f [j2d %.4f mask %.3f rot %.3f j3d %.4f shape %.3f sign %.3f hm %.3f]  lr %.1e  %.1f samples/s  ETA %s",
-                    step + 1, config.steps, running, l.joints2d.item<double>(), l.masks.item<double>(),
-                    l.rotations.item<double>(), l.joints3d.item<double>(), l.shape.item<double>(),
-                    l.depth_signs.item<double>(), l.heatmaps.item<double>(), lr, rate, clock(eta).c_str());
+      std::string terms;
+      for (const LossTerm& t : kLossTerms) {
+        char term[48];
+        std::snprintf(term, sizeof term, "%s%s %.4g", terms.empty() ? "" : " ", t.tag, (l.*t.value).item<double>());
+        terms += term;
+      }
+      char line[400];
+      std::snprintf(line, sizeof line, "step %d/%d  loss %.4f [%s]  lr %.1e  %.1f samples/s  ETA %s", step + 1,
+                    config.steps, running, terms.c_str(), lr, rate, clock(eta).c_str());
       log << line << std::endl;
-      csv << step + 1 << "," << elapsed_before + seconds << "," << lr << "," << total << "," << l.joints2d.item<double>()
-          << "," << l.masks.item<double>() << "," << l.rotations.item<double>() << "," << l.joints3d.item<double>()
-          << "," << l.shape.item<double>() << "," << l.depth_signs.item<double>() << "," << l.heatmaps.item<double>()
-          << std::endl;
+      csv << step + 1 << "," << elapsed_before + seconds << "," << lr << "," << total;
+      for (const LossTerm& t : kLossTerms) csv << "," << (l.*t.value).item<double>();
+      csv << std::endl;
     }
     if ((step + 1) % config.checkpoint_every == 0 || step + 1 == config.steps) {
       atomicSave(net, checkpoint);
@@ -469,7 +498,7 @@ void writeTrainingCurve(const std::string& log_csv, const std::string& png_path)
   std::getline(in, line);  // header
   // step, seconds, lr, then the losses (logs from before the heatmap loss
   // have one column fewer: it reads as zero and is not drawn).
-  constexpr int kColumns = 11, kLosses = kColumns - 3;
+  constexpr int kLosses = 1 + kLossTermCount, kColumns = 3 + kLosses;  // step, seconds, lr, total, terms
   std::vector<std::array<double, kColumns>> rows;
   while (std::getline(in, line)) {
     std::array<double, kColumns> r{};
@@ -513,13 +542,13 @@ void writeTrainingCurve(const std::string& log_csv, const std::string& png_path)
   std::snprintf(steps, sizeof steps, "step %d", int(max_step));
   cairo_move_to(cr, W - R - 60, H - 12);
   cairo_show_text(cr, steps);
-  const char* names[kLosses] = {"total", "joints2d", "masks", "rotations", "joints3d", "shape", "depth signs", "heatmaps"};
-  const double colours[kLosses][3] = {{0, 0, 0},       {0.85, 0.2, 0.2},  {0.2, 0.5, 0.85}, {0.2, 0.65, 0.3},
-                                      {0.9, 0.55, 0.1}, {0.55, 0.35, 0.7}, {0.4, 0.4, 0.4},   {0.1, 0.7, 0.75}};
+  auto label = [](int k) { return k == 0 ? "total" : kLossTerms[k - 1].label; };
+  auto colour = [](int k) { return k == 0 ? std::array<double, 3>{0, 0, 0} : std::to_array(kLossTerms[k - 1].rgb); };
   for (int k = 0; k < kLosses; ++k) {
     // A loss the model does not have (all zero) is not drawn.
     if (std::none_of(rows.begin(), rows.end(), [k](const auto& r) { return r[3 + k] > 0; })) continue;
-    cairo_set_source_rgb(cr, colours[k][0], colours[k][1], colours[k][2]);
+    const std::array<double, 3> rgb = colour(k);
+    cairo_set_source_rgb(cr, rgb[0], rgb[1], rgb[2]);
     cairo_set_line_width(cr, k == 0 ? 2 : 1.2);
     // Smoothed over a window so the trend is readable.
     const int win = std::max<int>(1, int(rows.size() / 60));
@@ -532,7 +561,7 @@ void writeTrainingCurve(const std::string& log_csv, const std::string& png_path)
     }
     cairo_stroke(cr);
     cairo_move_to(cr, W - R + 10, T + 16 + 18 * k);
-    cairo_show_text(cr, names[k]);
+    cairo_show_text(cr, label(k));
   }
   cairo_destroy(cr);
   cairo_surface_write_to_png(surface, png_path.c_str());

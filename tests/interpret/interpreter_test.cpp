@@ -167,6 +167,37 @@ TEST_F(TinyModel, OffersTheFigureFacingTheOtherWayAsAnAlternative) {
   EXPECT_TRUE(interpreter.interpret(g.generate(3).drawn.rendered.sketch, none).alternatives.empty());
 }
 
+// Reading the sketch and its mirror image and averaging the two makes the
+// interpreter even-handed: a drawing mirrored left to right reads as the
+// mirrored figure, whatever the weights (here a barely trained network,
+// which alone is far from symmetric).
+TEST_F(TinyModel, AMirroredDrawingReadsAsTheMirroredFigure) {
+  Interpreter interpreter((dir_ / "tiny.pt").string());
+  synth::SampleGenerator g{synth::SynthOptions{}};
+  const sketch::Sketch drawn = g.generate(5).drawn.rendered.sketch;
+  sketch::Sketch mirrored = drawn;
+  const double axis = 800;  // x -> axis - x
+  for (auto& st : mirrored.strokes) {
+    for (auto& p : st.points) p.x() = axis - p.x();
+  }
+  InterpretOptions lifted_only;
+  lifted_only.fit = false;
+  lifted_only.max_alternatives = 0;
+  const InterpretResult a = interpreter.interpret(drawn, lifted_only), b = interpreter.interpret(mirrored, lifted_only);
+  for (int j = 0; j < body::kJointCount; ++j) {
+    const int k = body::mirroredJoint(j);
+    const Eigen::Vector2d expected(axis - a.detected[k].x(), a.detected[k].y());
+    EXPECT_LT((b.detected[j] - expected).norm(), 0.5) << body::jointName(j);
+    if (j > 0) EXPECT_NEAR(b.toward_viewer[j], a.toward_viewer[k], 0.01) << body::jointName(j);
+  }
+  EXPECT_LT(body::maxRotationDifference(b.lifted, body::mirrorPose(a.lifted)), 0.02);
+  // One reading alone has no such symmetry.
+  InterpretOptions single = lifted_only;
+  single.mirror_average = false;
+  const InterpretResult c = interpreter.interpret(drawn, single), d = interpreter.interpret(mirrored, single);
+  EXPECT_GT(body::maxRotationDifference(d.lifted, body::mirrorPose(c.lifted)), 0.02);
+}
+
 TEST_F(TinyModel, InterpretsASketchIntoAPoseWithinLimits) {
   Interpreter interpreter((dir_ / "tiny.pt").string());
   synth::SynthOptions o;

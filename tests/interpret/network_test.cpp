@@ -69,6 +69,52 @@ TEST(Network, DeeperLifterAddsLayersAndKeepsTheOlderNames) {
   EXPECT_FALSE(c.isValid());
 }
 
+TEST(Network, Bfloat16TrunkReadsLikeFloat32AndTrains) {
+  torch::manual_seed(0);
+  NetworkConfig full = tiny(), half = tiny();
+  full.depth_signs = half.depth_signs = true;
+  half.precision = "bfloat16";
+  InterpreterNet a(full), b(half);
+  {
+    torch::NoGradGuard guard;
+    auto pb = b->named_parameters();
+    for (const auto& p : a->named_parameters()) pb[p.key()].copy_(p.value());
+  }
+  a->eval();
+  b->eval();
+  const torch::Tensor raster = torch::rand({2, 1, 64, 64}).gt(0.8).to(torch::kFloat);
+  NetworkOutput x, y;
+  {
+    torch::NoGradGuard guard;
+    x = a->forward(raster);
+    y = b->forward(raster);
+  }
+  // Every output crossing the module boundary stays float32.
+  for (const torch::Tensor& t : {y.heatmap_logits, y.joints, y.confidence, y.mask_logits, y.rotations6d, y.shape,
+                                 y.depth_sign_logits}) {
+    EXPECT_EQ(t.scalar_type(), torch::kFloat);
+  }
+  const float joint_difference = (x.joints - y.joints).abs().max().item<float>();
+  EXPECT_LT(joint_difference, 0.02f);  // under a pixel of the 64 px raster
+  if (bfloat16Available()) {
+    EXPECT_GT(joint_difference, 0.0f);  // the trunk did run in bfloat16
+  }
+  EXPECT_LT((x.rotations6d - y.rotations6d).abs().max().item<float>(), 0.05f);
+  // Gradients reach the first convolution through the bfloat16 trunk.
+  b->train();
+  const NetworkOutput z = b->forward(raster);
+  (z.joints.sum() + z.rotations6d.sum() + z.mask_logits.mean()).backward();
+  const torch::Tensor stem_grad = b->named_parameters()["stem.0.weight"].grad();
+  ASSERT_TRUE(stem_grad.defined());
+  EXPECT_EQ(stem_grad.scalar_type(), torch::kFloat);
+  EXPECT_GT(stem_grad.abs().sum().item<float>(), 0.0f);
+  // The precision travels with the model; older models are float32.
+  EXPECT_EQ(NetworkConfig::fromJson(half.toJson()).precision, "bfloat16");
+  EXPECT_EQ(NetworkConfig::fromJson(nlohmann::json::object()).precision, "float32");
+  half.precision = "half";
+  EXPECT_FALSE(half.isValid());
+}
+
 TEST(Network, SampledFeaturesAreTheMapsValuesAtThePoints) {
   // Channel 0 holds each pixel's x in [-1, 1] (pixel centres), channel 1 its y.
   const int H = 16;

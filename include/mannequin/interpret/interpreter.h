@@ -2,7 +2,7 @@
 //
 //   1. normalise and rasterise (the same sketch::Rasterizer as training)
 //   2. the network: 2D joints + confidence, part masks, lifted rotations
-//      and shape (network.h)
+//      and shape (network.h), on the sketch and its mirror image, averaged
 //   3. fitting: a weak-perspective camera from the lifted joints to the
 //      predicted 2D joints, then IK with 2D goals on every joint (weighted by
 //      confidence), joint limits and a pull towards the lifted pose, so the
@@ -43,6 +43,14 @@ struct InterpretOptions {
   // held-out-style split (docs/model-card.md: the 2D detections are noisy).
   double prior_weight = 0.1;
   double min_confidence = 0.05;   // joints below this get no 2D goal
+  // Step 2 also reads the sketch's mirror image and averages the two
+  // readings (test-time augmentation: a second network pass, batched with
+  // the first), so a mirrored drawing reads as the mirrored figure. A joint
+  // is averaged only where both readings put it within mirror_agreement_px
+  // pixels of the network's raster (S = 128); elsewhere they found
+  // different strokes and the more confident reading stands.
+  bool mirror_average = true;
+  double mirror_agreement_px = 8.0;
   int fit_iterations = 40;
   // Step 4: a segment is mirrored when it leaves the image plane by more
   // than min_out_of_plane (|dz| / length) and the network gives its current

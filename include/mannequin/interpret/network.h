@@ -43,6 +43,11 @@ struct NetworkConfig {
   // head (architecture 2b: the signs decide most of the 3D error). Off in
   // models trained before it existed.
   bool depth_signs = false;
+  // The convolutional trunk's arithmetic: "float32", or "bfloat16" (CPU
+  // autocast; weights, heads, soft-argmax and lifter stay float32), about
+  // twice as fast to train and three times as fast to run on CPUs with
+  // AVX512-BF16. Without it the trunk runs in float32 (bfloat16Available).
+  std::string precision = "float32";
 
   int heatmapSize() const { return raster_size / 4; }
   bool isValid(std::string* why = nullptr) const;
@@ -75,6 +80,10 @@ class InterpreterNetImpl : public torch::nn::Module {
   torch::nn::Sequential sign_head_{nullptr};  // per bone, shared weights
 };
 TORCH_MODULE(InterpreterNet);
+
+// True if this CPU does bfloat16 arithmetic natively (AVX512-BF16), the
+// condition for NetworkConfig::precision "bfloat16" to take effect.
+bool bfloat16Available();
 
 // Decoder features sampled at points: features [B, C, H, W], points
 // [B, N, 2] in [-1, 1] (x right, y down) -> [B, N, C] (bilinear).
