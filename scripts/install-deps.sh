@@ -10,6 +10,10 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libcairo2-dev
   libtorch-dev
+  # libtorch's matrix products go through the libblas.so.3 alternative,
+  # which is otherwise the unoptimised reference BLAS; OpenBLAS (the OpenMP
+  # build, sharing libtorch's libgomp threads) makes training 1.6x faster.
+  libopenblas0-openmp
   libcpp-httplib-dev
   libsqlite3-dev
   emscripten

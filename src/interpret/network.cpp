@@ -128,7 +128,8 @@ NetworkConfig NetworkConfig::fromJson(const nlohmann::json& j) {
   return c;
 }
 
-InterpreterNetImpl::InterpreterNetImpl(const NetworkConfig& c) : config_(c) {
+InterpreterNetImpl::InterpreterNetImpl(const NetworkConfig& c)
+    : config_(c), bfloat16_trunk_(c.precision == "bfloat16" && bfloat16Available()) {
   const auto [w0, w1, w2, w3] = c.widths;
   // Encoder: S -> S/2 (stem) -> S/4 -> S/8 -> S/16.
   stem_ = register_module("stem", convBnRelu(1, w0, 5, 2));
@@ -172,7 +173,7 @@ NetworkOutput InterpreterNetImpl::forward(const torch::Tensor& raster) {
   namespace F = torch::nn::functional;
   torch::Tensor x3, y1;  // encoder output at S/16 and decoder output at S/4, float32
   {
-    const Bfloat16Scope trunk_precision(config_.precision == "bfloat16" && bfloat16Available());
+    const Bfloat16Scope trunk_precision(bfloat16_trunk_);
     const torch::Tensor x0 = stem_->forward(raster);  // S/2
     const torch::Tensor x1 = down1_->forward(x0);     // S/4
     const torch::Tensor x2 = down2_->forward(x1);     // S/8

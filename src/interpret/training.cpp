@@ -4,6 +4,7 @@
 #include "heatmap_grid.h"
 
 #include <cairo.h>
+#include <malloc.h>
 
 #include <algorithm>
 #include <array>
@@ -13,6 +14,7 @@
 #include <deque>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <mutex>
 #include <numbers>
 #include <sstream>
@@ -230,6 +232,16 @@ torch::Tensor heatmapDivergence(const torch::Tensor& heatmap_logits, const torch
 
 namespace {
 
+// libtorch's CPU tensors come from malloc. A training step's activations
+// are buffers of several MB each, which glibc serves by mmap and unmaps at
+// free, so every step faulted its gigabytes of pages in afresh (a third of
+// the step's time in the kernel). Served from the heap and kept there, the
+// pages are reused from step to step; the process holds its peak instead.
+void keepLargeBuffersForReuse() {
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's largest
+  mallopt(M_TRIM_THRESHOLD, std::numeric_limits<int>::max());
+}
+
 double learningRate(const TrainConfig& c, int step) {
   if (step < c.warmup_steps) return c.learning_rate * (step + 1) / c.warmup_steps;
   const double t = double(step - c.warmup_steps) / std::max(1, c.steps - c.warmup_steps);
@@ -398,6 +410,7 @@ InterpreterNet loadModel(const std::string& path, json* metadata) {
 TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log) {
   std::string why;
   if (!config.isValid(&why)) throw InputError(why);
+  keepLargeBuffersForReuse();
   torch::set_num_threads(config.threads);
   torch::manual_seed(config.seed);
   const fs::path run_dir(config.run_dir);

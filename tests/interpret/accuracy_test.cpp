@@ -10,18 +10,18 @@
 namespace mannequin::interpret {
 namespace {
 
-// Measured at shipping (docs/model-card.md, interpreter-v5, read with the
+// Measured at shipping (docs/model-card.md, interpreter-v6, read with the
 // mirror average) plus a margin of about 10%.
-constexpr double kMaxPaMpjpeLimbs = 0.143;  // metres (measured 0.130 on 150 sketches)
-constexpr double kMaxMpjpe = 0.143;         // metres (0.130)
-constexpr double kMaxJoint2dPx = 18.5;      // pixels of a 512-pixel canvas (16.7)
-constexpr double kMaxChamfer = 0.066;       // metres (0.060)
+constexpr double kMaxPaMpjpeLimbs = 0.131;  // metres (measured 0.119 on 150 sketches)
+constexpr double kMaxMpjpe = 0.131;         // metres (0.119)
+constexpr double kMaxJoint2dPx = 17.0;      // pixels of a 512-pixel canvas (15.5)
+constexpr double kMaxChamfer = 0.062;       // metres (0.056)
 // Limbs that truly leave the image plane by > 30% of their length and come
 // out pointing the right way (toward or away from the viewer); chance is 0.5.
-constexpr double kMinDepthSignAccuracy = 0.80;  // (0.840 of 776)
+constexpr double kMinDepthSignAccuracy = 0.80;  // (0.860 of 776)
 // The same split drawn into images and traced back, as `infer` reads PNG
-// scans (measured 0.131 on 150 sketches).
-constexpr double kMaxScanPaMpjpeLimbs = 0.145;
+// scans (measured 0.121 on 150 sketches).
+constexpr double kMaxScanPaMpjpeLimbs = 0.133;
 
 const std::string kModel = std::string(MANNEQUIN_SOURCE_DIR) + "/models/interpreter.pt";
 

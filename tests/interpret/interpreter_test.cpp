@@ -188,7 +188,9 @@ TEST_F(TinyModel, AMirroredDrawingReadsAsTheMirroredFigure) {
     const int k = body::mirroredJoint(j);
     const Eigen::Vector2d expected(axis - a.detected[k].x(), a.detected[k].y());
     EXPECT_LT((b.detected[j] - expected).norm(), 0.5) << body::jointName(j);
-    if (j > 0) EXPECT_NEAR(b.toward_viewer[j], a.toward_viewer[k], 0.01) << body::jointName(j);
+    if (j > 0) {
+      EXPECT_NEAR(b.toward_viewer[j], a.toward_viewer[k], 0.01) << body::jointName(j);
+    }
   }
   EXPECT_LT(body::maxRotationDifference(b.lifted, body::mirrorPose(a.lifted)), 0.02);
   // One reading alone has no such symmetry.

@@ -73,6 +73,7 @@ class InterpreterNetImpl : public torch::nn::Module {
 
  private:
   NetworkConfig config_;
+  bool bfloat16_trunk_;  // precision "bfloat16" and the CPU has it
   torch::nn::Sequential stem_{nullptr}, down1_{nullptr}, down2_{nullptr}, down3_{nullptr};
   torch::nn::Sequential up2_{nullptr}, up1_{nullptr};
   torch::nn::Conv2d heatmap_head_{nullptr}, mask_head_{nullptr}, feature_squeeze_{nullptr};
