@@ -20,8 +20,10 @@ class EvalCommand : public Command {
     sub->add_option("--seed", seed_, "Seed of the split")->capture_default_str();
     sub->add_option("--json", json_, "Also write the numbers to this JSON file");
     sub->add_option("--sheet", sheet_, "Also draw test sketches next to their predicted and true mannequins (PNG)");
-    sub->add_option("--sheet-count", sheet_count_, "Rows of the sheet")->capture_default_str();
-    sub->add_option("--prior-weight", options_.prior_weight, "Fitting: pull towards the lifted pose")->capture_default_str();
+    sub->add_option("--sheet-count", sheet_count_, "Rows of the sheet")->capture_default_str()->check(CLI::Range(1, 200));
+    sub->add_option("--prior-weight", options_.prior_weight, "Fitting: pull towards the lifted pose")
+        ->capture_default_str()
+        ->check(CLI::NonNegativeNumber);
     sub->add_option("--sign-confidence", options_.sign_confidence,
                     "Fitting: flip a limb to the side the network believes with more than this (1 never flips)")
         ->capture_default_str()

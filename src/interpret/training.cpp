@@ -275,6 +275,16 @@ int copyMatchingWeights(InterpreterNet from, InterpreterNet& to) {
   return copied;
 }
 
+// Module::to(dtype) would also turn batch norm's integer step counts into
+// floats; only the weights and running statistics change type here.
+void castFloatingTensors(InterpreterNet& net, torch::ScalarType type) {
+  torch::NoGradGuard no_grad;
+  for (torch::Tensor& p : net->parameters()) p.set_data(p.to(type));
+  for (torch::Tensor& b : net->buffers()) {
+    if (b.is_floating_point()) b.set_data(b.to(type));
+  }
+}
+
 template <typename T>
 void atomicSave(const T& object, const fs::path& path) {
   const fs::path tmp = path.string() + ".tmp";
@@ -367,11 +377,18 @@ TrainConfig TrainConfig::fromJson(const json& j) {
 }
 
 void saveModel(const std::string& path, InterpreterNet& net, const json& metadata) {
+  // The file holds the weights in float16: half the size (the shipped model
+  // must stay under 20 MB), and the readings do not change at the digits
+  // eval prints. loadModel widens them back to float32.
+  InterpreterNet stored(net->config());
+  copyMatchingWeights(net, stored);
+  castFloatingTensors(stored, torch::kHalf);
   torch::serialize::OutputArchive archive;
-  net->save(archive);
+  stored->save(archive);
   json meta = metadata;
   meta["network"] = net->config().toJson();
   meta["format"] = "mannequin-interpreter/1";
+  meta["weights"] = "float16";
   archive.write("metadata", c10::IValue(meta.dump()));
   const std::string tmp = path + ".tmp";
   try {
@@ -397,11 +414,19 @@ InterpreterNet loadModel(const std::string& path, json* metadata) {
     throw InputError(path + " is not a mannequin interpreter model");
   }
   InterpreterNet net(NetworkConfig::fromJson(meta["network"]));
+  // Models before interpreter-v7 hold float32 weights and say nothing.
+  const json weights = meta.value("weights", json("float32"));
+  const std::string stored_as = weights.is_string() ? weights.get<std::string>() : weights.dump();
+  if (stored_as != "float32" && stored_as != "float16") {
+    throw InputError(path + ": weights stored as " + stored_as + ", which this program cannot read");
+  }
+  if (stored_as == "float16") castFloatingTensors(net, torch::kHalf);
   try {
     net->load(archive);
   } catch (const c10::Error& e) {
     throw InputError(path + ": weights do not match the network: " + std::string(e.what_without_backtrace()));
   }
+  castFloatingTensors(net, torch::kFloat);
   net->eval();
   if (metadata) *metadata = meta;
   return net;

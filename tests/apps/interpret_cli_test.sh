@@ -51,6 +51,8 @@ grep -q "PA-MPJPE 12 limbs" "$tmp/eval.out" || fail "eval printed no table"
 grep -q "with the true depth put in" "$tmp/eval.out" || fail "eval printed no error split"
 if "$bin" eval --count 2 --input photo >"$tmp/x" 2>&1; then fail "eval --input photo accepted"; fi
 grep -q "input" "$tmp/x" || fail "eval --input photo: error does not name the option"
+if "$bin" eval --count 2 --prior-weight=-1 >"$tmp/x" 2>&1; then fail "eval --prior-weight=-1 accepted"; fi
+grep -q "prior-weight" "$tmp/x" || fail "eval --prior-weight=-1: error does not name the option: $(cat "$tmp/x")"
 
 cat > "$tmp/tiny.json" <<JSON
 {"name": "tiny", "steps": 2, "batch": 2, "warmup_steps": 1, "checkpoint_every": 1, "log_every": 1, "threads": 1,

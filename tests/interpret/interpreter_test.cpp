@@ -243,6 +243,53 @@ TEST_F(TinyModel, EmptyOrBrokenInputIsAClearError) {
   EXPECT_THROW(Interpreter(junk.string()), InputError);
 }
 
+// Model files hold float16 weights: about half the bytes of float32, and
+// the network reads a raster as it did before saving. Files of float32
+// weights (the models before interpreter-v7) still load, exactly.
+TEST_F(TinyModel, ModelFilesHoldHalfPrecisionWeightsAndOlderFilesStillLoad) {
+  torch::manual_seed(3);
+  InterpreterNet net(tinyConfig(dir_).network);
+  net->eval();
+  const fs::path half = dir_ / "half.pt", full = dir_ / "full.pt";
+  saveModel(half.string(), net, nlohmann::json::object());
+  {  // what saveModel wrote before float16
+    torch::serialize::OutputArchive archive;
+    net->save(archive);
+    const nlohmann::json meta = {{"network", net->config().toJson()}, {"format", "mannequin-interpreter/1"}};
+    archive.write("metadata", c10::IValue(meta.dump()));
+    archive.save_to(full.string());
+  }
+  EXPECT_LT(fs::file_size(half), 0.6 * fs::file_size(full));
+
+  nlohmann::json meta;
+  InterpreterNet from_half = loadModel(half.string(), &meta), from_full = loadModel(full.string());
+  EXPECT_EQ(meta.value("weights", ""), "float16");
+  const auto original = net->named_parameters(), exact = from_full->named_parameters();
+  const auto rounded = from_half->named_parameters();
+  for (const auto& item : original) {
+    EXPECT_EQ(rounded[item.key()].dtype(), torch::kFloat) << item.key();
+    EXPECT_TRUE(torch::equal(exact[item.key()], item.value())) << item.key();
+    EXPECT_TRUE(torch::allclose(rounded[item.key()], item.value(), 1e-3, 1e-5)) << item.key();
+  }
+  torch::NoGradGuard no_grad;
+  const torch::Tensor raster = torch::rand({2, 1, 64, 64});
+  const NetworkOutput a = net->forward(raster), b = from_half->forward(raster);
+  EXPECT_LT((a.joints - b.joints).abs().max().item<float>(), 2e-3f);  // of the [-1, 1] image
+  EXPECT_LT((a.rotations6d - b.rotations6d).abs().max().item<float>(), 1e-2f);
+
+  meta["weights"] = "int8";  // a format of a later program
+  torch::serialize::OutputArchive archive;
+  net->save(archive);
+  archive.write("metadata", c10::IValue(meta.dump()));
+  archive.save_to(full.string());
+  try {
+    loadModel(full.string());
+    ADD_FAILURE() << "a model of unknown weights loaded";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("int8"), std::string::npos) << e.what();
+  }
+}
+
 TEST(TrainConfig, ReadsJsonAndRejectsMistakes) {
   const TrainConfig c = TrainConfig::fromJson(nlohmann::json::parse(R"({"steps": 10, "augment": "light"})"));
   EXPECT_EQ(c.steps, 10);
