@@ -3,6 +3,8 @@
 // thresholds sit a margin above what the model measured when it shipped
 // (docs/model-card.md), so a regression in the model, the renderer, the
 // normalisation or the fitting fails here.
+#include <filesystem>
+
 #include <gtest/gtest.h>
 
 #include "mannequin/interpret/evaluation.h"
@@ -10,18 +12,18 @@
 namespace mannequin::interpret {
 namespace {
 
-// Measured at shipping (docs/model-card.md, interpreter-v6, read with the
+// Measured at shipping (docs/model-card.md, interpreter-v7, read with the
 // mirror average) plus a margin of about 10%.
-constexpr double kMaxPaMpjpeLimbs = 0.131;  // metres (measured 0.119 on 150 sketches)
-constexpr double kMaxMpjpe = 0.131;         // metres (0.119)
-constexpr double kMaxJoint2dPx = 17.0;      // pixels of a 512-pixel canvas (15.5)
-constexpr double kMaxChamfer = 0.062;       // metres (0.056)
+constexpr double kMaxPaMpjpeLimbs = 0.128;  // metres (measured 0.116 on 150 sketches)
+constexpr double kMaxMpjpe = 0.127;         // metres (0.115)
+constexpr double kMaxJoint2dPx = 16.9;      // pixels of a 512-pixel canvas (15.35)
+constexpr double kMaxChamfer = 0.061;       // metres (0.055)
 // Limbs that truly leave the image plane by > 30% of their length and come
 // out pointing the right way (toward or away from the viewer); chance is 0.5.
-constexpr double kMinDepthSignAccuracy = 0.80;  // (0.860 of 776)
+constexpr double kMinDepthSignAccuracy = 0.80;  // (0.875 of 776)
 // The same split drawn into images and traced back, as `infer` reads PNG
-// scans (measured 0.121 on 150 sketches).
-constexpr double kMaxScanPaMpjpeLimbs = 0.133;
+// scans (measured 0.117 on 150 sketches).
+constexpr double kMaxScanPaMpjpeLimbs = 0.129;
 
 const std::string kModel = std::string(MANNEQUIN_SOURCE_DIR) + "/models/interpreter.pt";
 
@@ -39,6 +41,11 @@ TEST(ShippedModel, MeetsItsThresholdsOnTheHeldOutStyleSplit) {
   EXPECT_LT(e.chamfer, kMaxChamfer);
   EXPECT_GT(e.depth_sign_segments, 300);
   EXPECT_GT(e.depth_sign_accuracy, kMinDepthSignAccuracy);
+}
+
+// The budget for the shipped weights.
+TEST(ShippedModel, IsUnder20Megabytes) {
+  EXPECT_LT(std::filesystem::file_size(kModel), 20'000'000u);
 }
 
 // A scan of a drawing reads about as well as its strokes: tracing loses
