@@ -378,8 +378,9 @@ TrainConfig TrainConfig::fromJson(const json& j) {
 
 void saveModel(const std::string& path, InterpreterNet& net, const json& metadata) {
   // The file holds the weights in float16: half the size (the shipped model
-  // must stay under 20 MB), and the readings do not change at the digits
-  // eval prints. loadModel widens them back to float32.
+  // must stay under 20 MB); v6 stored so read its split the same to the
+  // digits eval prints, but for one depth sign of 776. loadModel widens
+  // them back to float32.
   InterpreterNet stored(net->config());
   copyMatchingWeights(net, stored);
   castFloatingTensors(stored, torch::kHalf);
