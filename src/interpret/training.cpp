@@ -421,13 +421,14 @@ InterpreterNet loadModel(const std::string& path, json* metadata) {
   if (stored_as != "float32" && stored_as != "float16") {
     throw InputError(path + ": weights stored as " + stored_as + ", which this program cannot read");
   }
-  if (stored_as == "float16") castFloatingTensors(net, torch::kHalf);
+  const bool half = stored_as == "float16";
+  if (half) castFloatingTensors(net, torch::kHalf);
   try {
     net->load(archive);
   } catch (const c10::Error& e) {
     throw InputError(path + ": weights do not match the network: " + std::string(e.what_without_backtrace()));
   }
-  castFloatingTensors(net, torch::kFloat);
+  if (half) castFloatingTensors(net, torch::kFloat);
   net->eval();
   if (metadata) *metadata = meta;
   return net;

@@ -252,13 +252,15 @@ TEST_F(TinyModel, ModelFilesHoldHalfPrecisionWeightsAndOlderFilesStillLoad) {
   net->eval();
   const fs::path half = dir_ / "half.pt", full = dir_ / "full.pt";
   saveModel(half.string(), net, nlohmann::json::object());
-  {  // what saveModel wrote before float16
+  // The network's float32 tensors and the given metadata, as saveModel wrote
+  // them before float16.
+  auto saveFloat32 = [&](const nlohmann::json& meta, const fs::path& path) {
     torch::serialize::OutputArchive archive;
     net->save(archive);
-    const nlohmann::json meta = {{"network", net->config().toJson()}, {"format", "mannequin-interpreter/1"}};
     archive.write("metadata", c10::IValue(meta.dump()));
-    archive.save_to(full.string());
-  }
+    archive.save_to(path.string());
+  };
+  saveFloat32({{"network", net->config().toJson()}, {"format", "mannequin-interpreter/1"}}, full);
   EXPECT_LT(fs::file_size(half), 0.6 * fs::file_size(full));
 
   nlohmann::json meta;
@@ -278,10 +280,7 @@ TEST_F(TinyModel, ModelFilesHoldHalfPrecisionWeightsAndOlderFilesStillLoad) {
   EXPECT_LT((a.rotations6d - b.rotations6d).abs().max().item<float>(), 1e-2f);
 
   meta["weights"] = "int8";  // a format of a later program
-  torch::serialize::OutputArchive archive;
-  net->save(archive);
-  archive.write("metadata", c10::IValue(meta.dump()));
-  archive.save_to(full.string());
+  saveFloat32(meta, full);
   try {
     loadModel(full.string());
     ADD_FAILURE() << "a model of unknown weights loaded";
