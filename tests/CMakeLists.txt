@@ -2,11 +2,17 @@ include(GoogleTest)
 
 # mannequin_add_test(<name> SOURCES <files...> LIBS <targets...> [LABEL <label>])
 # A GoogleTest executable whose tests are labelled "unit" (run by make
-# test-asan too) unless another LABEL is given.
+# test-asan too) unless another LABEL is given. The sanitizer build skips
+# executables of other labels.
 function(mannequin_add_test name)
   cmake_parse_arguments(ARG "" "LABEL" "SOURCES;LIBS" ${ARGN})
   if(NOT ARG_LABEL)
     set(ARG_LABEL unit)
+  endif()
+  if(MANNEQUIN_SANITIZE AND NOT ARG_LABEL MATCHES "^(unit|api)$")
+    # make test-asan runs only the unit and api labels; building the rest
+    # (the accuracy check on the shipped model) there would cost CI minutes.
+    return()
   endif()
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)

@@ -28,6 +28,10 @@ class EvalCommand : public Command {
                     "Fitting: flip a limb to the side the network believes with more than this (1 never flips)")
         ->capture_default_str()
         ->check(CLI::Range(0.5, 1.0));
+    sub->add_option("--peak-window", options_.peak_window_cells,
+                    "Fitting: read each 2D joint from the heatmap cells this near its peak (0: the whole map)")
+        ->capture_default_str()
+        ->check(CLI::Range(0, 16));
     sub->add_flag("--no-fit", no_fit_, "Skip the 2D fitting step");
     sub->add_flag("--no-mirror-average", no_mirror_, "Read each sketch once, not also its mirror image");
     sub->add_option("--input", input_,

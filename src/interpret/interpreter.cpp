@@ -100,7 +100,8 @@ body::Pose poseFromRotations(const torch::Tensor& rotations6d) {
 }
 
 // What the network reads from one raster of a batch: joints in [-1, 1]
-// over the raster (x right, y down), their confidence, the probability
+// over the raster (x right, y down; InterpretOptions::peak_window_cells
+// says how they are read from the heatmaps), their confidence, the probability
 // that bone parent(j) -> j points toward the viewer (0.5 without a
 // depth-sign head), the lifted pose (camera frame) and the shape vector.
 struct NetworkReading {
@@ -110,9 +111,10 @@ struct NetworkReading {
   std::array<float, kShapeSize> shape{};
 };
 
-NetworkReading readBatchItem(const NetworkOutput& out, int64_t item) {
+// `batch_joints` [B, 24, 2]: the batch's 2D joints, read from its heatmaps.
+NetworkReading readBatchItem(const NetworkOutput& out, const torch::Tensor& batch_joints, int64_t item) {
   NetworkReading reading;
-  const torch::Tensor joints = out.joints[item].contiguous(), conf = out.confidence[item].contiguous();
+  const torch::Tensor joints = batch_joints[item].contiguous(), conf = out.confidence[item].contiguous();
   const auto xy = joints.accessor<float, 2>();
   const auto c = conf.accessor<float, 1>();
   for (int j = 0; j < body::kJointCount; ++j) {
@@ -275,10 +277,12 @@ InterpretResult Interpreter::interpret(const sketch::Sketch& input, const Interp
     if (options.mirror_average) x = torch::cat({x, x.flip({3})}, 0);
     out = impl_->net->forward(x);
   }
-  NetworkReading reading = readBatchItem(out, 0);
+  const torch::Tensor joints =
+      options.peak_window_cells > 0 ? softArgmax(out.heatmap_logits, options.peak_window_cells) : out.joints;
+  NetworkReading reading = readBatchItem(out, joints, 0);
   if (options.mirror_average) {
     const double agree = 2.0 * options.mirror_agreement_px / S;  // raster pixels -> [-1, 1]
-    reading = averaged(reading, unmirrored(readBatchItem(out, 1)), agree);
+    reading = averaged(reading, unmirrored(readBatchItem(out, joints, 1)), agree);
   }
   body::JointArray<Eigen::Vector2d> detected_raster;
   for (int j = 0; j < body::kJointCount; ++j) {

@@ -193,12 +193,9 @@ NetworkOutput InterpreterNetImpl::forward(const torch::Tensor& raster) {
   out.heatmap_logits = heatmap_head_->forward(y1);
   out.mask_logits = mask_head_->forward(y1);
   const int64_t B = raster.size(0), H = out.heatmap_logits.size(2);
-  // Soft-argmax over pixel centres mapped to [-1, 1].
+  out.joints = softArgmax(out.heatmap_logits);  // over the whole map: what the lifter learnt to read
   const torch::Tensor prob = torch::softmax(out.heatmap_logits.view({B, body::kJointCount, H * H}), 2)
                                  .view({B, body::kJointCount, H, H});
-  const torch::Tensor grid = detail::heatmapCellCentres(H, raster.options());
-  const torch::Tensor x = (prob.sum(2) * grid).sum(2), y = (prob.sum(3) * grid).sum(2);
-  out.joints = torch::stack({x, y}, 2);
   // Confidence: probability mass in a 3 x 3 window around the peak.
   out.confidence = F::max_pool2d(F::avg_pool2d(prob, F::AvgPool2dFuncOptions(3).stride(1).padding(1)) * 9,
                                  F::MaxPool2dFuncOptions(H))
@@ -235,6 +232,20 @@ NetworkOutput InterpreterNetImpl::forward(const torch::Tensor& raster) {
   out.shape = lifted.slice(1, body::kJointCount * 6, body::kJointCount * 6 + kShapeSize);
   if (config_.depth_signs) out.depth_sign_logits = out.depth_sign_logits + lifted.slice(1, body::kJointCount * 6 + kShapeSize);
   return out;
+}
+
+torch::Tensor softArgmax(const torch::Tensor& heatmap_logits, int window_cells) {
+  const int64_t B = heatmap_logits.size(0), J = heatmap_logits.size(1), H = heatmap_logits.size(2);
+  torch::Tensor prob = torch::softmax(heatmap_logits.view({B, J, H * H}), 2).view({B, J, H, H});
+  const torch::Tensor grid = detail::heatmapCellCentres(H, heatmap_logits.options());
+  if (window_cells <= 0) return torch::stack({(prob.sum(2) * grid).sum(2), (prob.sum(3) * grid).sum(2)}, 2);
+  const torch::Tensor peak = prob.view({B, J, H * H}).argmax(2).view({B, J, 1, 1});
+  const torch::Tensor cells = torch::arange(H, peak.options());
+  const torch::Tensor near = ((cells.view({1, 1, H, 1}) - peak.div(H, "floor")).abs() <= window_cells) &
+                             ((cells.view({1, 1, 1, H}) - peak.remainder(H)).abs() <= window_cells);
+  prob = prob * near;
+  const torch::Tensor mass = prob.sum({2, 3});  // > 0: the peak cell is in its window
+  return torch::stack({(prob.sum(2) * grid).sum(2) / mass, (prob.sum(3) * grid).sum(2) / mass}, 2);
 }
 
 torch::Tensor sampleFeatures(const torch::Tensor& features, const torch::Tensor& points) {

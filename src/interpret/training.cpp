@@ -604,8 +604,11 @@ void writeTrainingCurve(const std::string& log_csv, const std::string& png_path)
     cairo_show_text(cr, label(k));
   }
   cairo_destroy(cr);
-  cairo_surface_write_to_png(surface, png_path.c_str());
+  const cairo_status_t status = cairo_surface_write_to_png(surface, png_path.c_str());
   cairo_surface_destroy(surface);
+  if (status != CAIRO_STATUS_SUCCESS) {
+    throw InputError("cannot write " + png_path + ": check that the folder exists and is writable");
+  }
 }
 
 }  // namespace mannequin::interpret

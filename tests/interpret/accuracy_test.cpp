@@ -13,16 +13,17 @@ namespace mannequin::interpret {
 namespace {
 
 // Measured at shipping (docs/model-card.md, interpreter-v7, read with the
-// mirror average) plus a margin of about 10%.
-constexpr double kMaxPaMpjpeLimbs = 0.128;  // metres (measured 0.116 on 150 sketches)
-constexpr double kMaxMpjpe = 0.127;         // metres (0.115)
-constexpr double kMaxJoint2dPx = 16.9;      // pixels of a 512-pixel canvas (15.35)
-constexpr double kMaxChamfer = 0.061;       // metres (0.055)
+// mirror average and the joints read near each heatmap's peak) plus a
+// margin of about 10%.
+constexpr double kMaxPaMpjpeLimbs = 0.127;  // metres (measured 0.1148 on 150 sketches)
+constexpr double kMaxMpjpe = 0.126;         // metres (0.1144)
+constexpr double kMaxJoint2dPx = 15.5;      // pixels of a 512-pixel canvas (14.08)
+constexpr double kMaxChamfer = 0.060;       // metres (0.0545)
 // Limbs that truly leave the image plane by > 30% of their length and come
 // out pointing the right way (toward or away from the viewer); chance is 0.5.
-constexpr double kMinDepthSignAccuracy = 0.80;  // (0.875 of 776)
+constexpr double kMinDepthSignAccuracy = 0.80;  // (0.869 of 776)
 // The same split drawn into images and traced back, as `infer` reads PNG
-// scans (measured 0.117 on 150 sketches).
+// scans (measured 0.1172 on 150 sketches).
 constexpr double kMaxScanPaMpjpeLimbs = 0.129;
 
 const std::string kModel = std::string(MANNEQUIN_SOURCE_DIR) + "/models/interpreter.pt";

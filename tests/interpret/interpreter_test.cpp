@@ -62,6 +62,9 @@ TEST_F(TinyModel, TrainingShowsProgressCheckpointsAndResumes) {
   EXPECT_NE(log_.find("ETA"), std::string::npos);
   EXPECT_TRUE(fs::exists(dir_ / "run" / "checkpoint.pt"));
   EXPECT_TRUE(fs::exists(dir_ / "run" / "curve.png"));
+  // A curve that cannot be written says so instead of going missing quietly.
+  EXPECT_THROW(writeTrainingCurve((dir_ / "run" / "log.csv").string(), (dir_ / "no-such-folder" / "curve.png").string()),
+               InputError);
   EXPECT_TRUE(fs::exists(dir_ / "tiny.pt"));
   TrainConfig more = tinyConfig(dir_);
   more.steps = 6;
@@ -183,6 +186,10 @@ TEST_F(TinyModel, AMirroredDrawingReadsAsTheMirroredFigure) {
   InterpretOptions lifted_only;
   lifted_only.fit = false;
   lifted_only.max_alternatives = 0;
+  // The symmetry is the average's. This barely trained network's heatmaps
+  // are near flat, so where each one peaks is decided by rounding: read
+  // the joints over the whole map here.
+  lifted_only.peak_window_cells = 0;
   const InterpretResult a = interpreter.interpret(drawn, lifted_only), b = interpreter.interpret(mirrored, lifted_only);
   for (int j = 0; j < body::kJointCount; ++j) {
     const int k = body::mirroredJoint(j);

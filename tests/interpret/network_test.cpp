@@ -126,6 +126,27 @@ TEST(Network, SampledFeaturesAreTheMapsValuesAtThePoints) {
   EXPECT_TRUE(torch::allclose(sampled[0], points[0], 1e-4, 1e-5)) << sampled;
 }
 
+TEST(Network, SoftArgmaxNearThePeakPicksTheStrongerOfTwoStrokes) {
+  // One joint's heatmap split between two places (cells (2, 3) and (12, 10)
+  // of 16 x 16, row then column), the first a little stronger: over the
+  // whole map the joint lands between them, near the peak on the first.
+  const int H = 16;
+  const auto centre = [&](int cell) { return (cell + 0.5f) / H * 2 - 1; };
+  torch::Tensor logits = torch::full({1, 2, H, H}, -20.0f);
+  logits[0][0][2][3] = 1.0f;
+  logits[0][0][12][10] = 0.8f;
+  logits[0][1][7][7] = 5.0f;  // a second joint, one clear peak
+  const torch::Tensor whole = softArgmax(logits), near = softArgmax(logits, 2);
+  ASSERT_EQ(near.sizes(), (std::vector<int64_t>{1, 2, 2}));
+  EXPECT_NEAR(near[0][0][0].item<float>(), centre(3), 1e-4);  // x: the column
+  EXPECT_NEAR(near[0][0][1].item<float>(), centre(2), 1e-4);  // y: the row
+  EXPECT_GT((whole[0][0] - near[0][0]).norm().item<float>(), 0.5f);
+  EXPECT_NEAR(whole[0][0][0].item<float>(), (0.55f * centre(3) + 0.45f * centre(10)), 0.01f);
+  // A single peak reads the same both ways.
+  EXPECT_TRUE(torch::allclose(whole[0][1], near[0][1], 1e-4, 1e-5));
+  EXPECT_NEAR(near[0][1][0].item<float>(), centre(7), 1e-4);
+}
+
 TEST(Network, SixDRepresentationRoundTripsRotations) {
   std::mt19937_64 rng(1);
   std::normal_distribution<double> n(0, 1);

@@ -51,6 +51,12 @@ struct InterpretOptions {
   // different strokes and the more confident reading stands.
   bool mirror_average = true;
   double mirror_agreement_px = 8.0;
+  // The 2D joints the fit aims at: the soft-argmax over the heatmap cells
+  // within this many cells of each map's peak (network.h softArgmax; cells
+  // of 4 raster pixels at S = 128); 0 over the whole map, as the lifter
+  // reads them. Near the peak, a joint whose heatmap is split between two
+  // strokes lands on the stronger one, not between them.
+  int peak_window_cells = 2;
   int fit_iterations = 40;
   // Step 4: a segment is mirrored when it leaves the image plane by more
   // than min_out_of_plane (|dz| / length) and the network gives its current

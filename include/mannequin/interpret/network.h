@@ -86,6 +86,14 @@ TORCH_MODULE(InterpreterNet);
 // condition for NetworkConfig::precision "bfloat16" to take effect.
 bool bfloat16Available();
 
+// Soft-argmax of joint heatmaps: logits [B, J, H, H] -> joints [B, J, 2] in
+// [-1, 1] over the raster (x right, y down), the probability-weighted mean
+// of the cell centres. window_cells 0 takes the whole map, as the network
+// does in training; w > 0 only the (2w + 1)^2 cells around each map's peak,
+// so a heatmap split between two strokes (a left/right doubt) gives a joint
+// on the stronger one, not between them.
+torch::Tensor softArgmax(const torch::Tensor& heatmap_logits, int window_cells = 0);
+
 // Decoder features sampled at points: features [B, C, H, W], points
 // [B, N, 2] in [-1, 1] (x right, y down) -> [B, N, C] (bilinear).
 torch::Tensor sampleFeatures(const torch::Tensor& features, const torch::Tensor& points);
