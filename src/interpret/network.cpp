@@ -169,6 +169,27 @@ InterpreterNetImpl::InterpreterNetImpl(const NetworkConfig& c)
   lifter_ = register_module("lifter", lifter);
 }
 
+namespace {
+
+// The soft-argmax of heatmap probabilities [B, J, H, H] -> [B, J, 2]
+// (softArgmax in network.h): over the whole map, or, for window_cells > 0,
+// over the cells near each map's peak with their probabilities renormalised.
+torch::Tensor meanCellCentre(torch::Tensor prob, int window_cells) {
+  const int64_t B = prob.size(0), J = prob.size(1), H = prob.size(2);
+  if (window_cells > 0) {
+    const torch::Tensor peak = prob.view({B, J, H * H}).argmax(2).view({B, J, 1, 1});
+    const torch::Tensor cells = torch::arange(H, peak.options());
+    const torch::Tensor near = ((cells.view({1, 1, H, 1}) - peak.div(H, "floor")).abs() <= window_cells) &
+                               ((cells.view({1, 1, 1, H}) - peak.remainder(H)).abs() <= window_cells);
+    prob = prob * near;
+    prob = prob / prob.sum({2, 3}, /*keepdim=*/true);  // > 0: the peak cell is in its window
+  }
+  const torch::Tensor grid = detail::heatmapCellCentres(H, prob.options());
+  return torch::stack({(prob.sum(2) * grid).sum(2), (prob.sum(3) * grid).sum(2)}, 2);
+}
+
+}  // namespace
+
 NetworkOutput InterpreterNetImpl::forward(const torch::Tensor& raster) {
   namespace F = torch::nn::functional;
   torch::Tensor x3, y1;  // encoder output at S/16 and decoder output at S/4, float32
@@ -193,9 +214,9 @@ NetworkOutput InterpreterNetImpl::forward(const torch::Tensor& raster) {
   out.heatmap_logits = heatmap_head_->forward(y1);
   out.mask_logits = mask_head_->forward(y1);
   const int64_t B = raster.size(0), H = out.heatmap_logits.size(2);
-  out.joints = softArgmax(out.heatmap_logits);  // over the whole map: what the lifter learnt to read
   const torch::Tensor prob = torch::softmax(out.heatmap_logits.view({B, body::kJointCount, H * H}), 2)
                                  .view({B, body::kJointCount, H, H});
+  out.joints = meanCellCentre(prob, 0);  // over the whole map: what the lifter learns to read
   // Confidence: probability mass in a 3 x 3 window around the peak.
   out.confidence = F::max_pool2d(F::avg_pool2d(prob, F::AvgPool2dFuncOptions(3).stride(1).padding(1)) * 9,
                                  F::MaxPool2dFuncOptions(H))
@@ -236,16 +257,7 @@ NetworkOutput InterpreterNetImpl::forward(const torch::Tensor& raster) {
 
 torch::Tensor softArgmax(const torch::Tensor& heatmap_logits, int window_cells) {
   const int64_t B = heatmap_logits.size(0), J = heatmap_logits.size(1), H = heatmap_logits.size(2);
-  torch::Tensor prob = torch::softmax(heatmap_logits.view({B, J, H * H}), 2).view({B, J, H, H});
-  const torch::Tensor grid = detail::heatmapCellCentres(H, heatmap_logits.options());
-  if (window_cells <= 0) return torch::stack({(prob.sum(2) * grid).sum(2), (prob.sum(3) * grid).sum(2)}, 2);
-  const torch::Tensor peak = prob.view({B, J, H * H}).argmax(2).view({B, J, 1, 1});
-  const torch::Tensor cells = torch::arange(H, peak.options());
-  const torch::Tensor near = ((cells.view({1, 1, H, 1}) - peak.div(H, "floor")).abs() <= window_cells) &
-                             ((cells.view({1, 1, 1, H}) - peak.remainder(H)).abs() <= window_cells);
-  prob = prob * near;
-  const torch::Tensor mass = prob.sum({2, 3});  // > 0: the peak cell is in its window
-  return torch::stack({(prob.sum(2) * grid).sum(2) / mass, (prob.sum(3) * grid).sum(2) / mass}, 2);
+  return meanCellCentre(torch::softmax(heatmap_logits.view({B, J, H * H}), 2).view({B, J, H, H}), window_cells);
 }
 
 torch::Tensor sampleFeatures(const torch::Tensor& features, const torch::Tensor& points) {
