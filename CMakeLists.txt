@@ -20,6 +20,21 @@ if(MANNEQUIN_FUZZ)
   set(MANNEQUIN_WITH_TORCH OFF)
 endif()
 
+# Compile through ccache where it is installed (scripts/install-deps.sh
+# installs it), so a rebuild of unchanged sources, such as a second clean
+# clone on the same machine, reads its objects from the cache instead of
+# compiling libtorch's headers again. base_dir makes the paths in the
+# command relative to the checkout, and nohashdir keeps the build folder's
+# absolute path out of the key of -g objects, so clones in other folders
+# share the cache.
+option(MANNEQUIN_CCACHE "Compile through ccache when it is installed" ON)
+find_program(MANNEQUIN_CCACHE_PROGRAM ccache)
+if(MANNEQUIN_CCACHE AND MANNEQUIN_CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER
+      ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${CMAKE_SOURCE_DIR} CCACHE_NOHASHDIR=1
+      ${MANNEQUIN_CCACHE_PROGRAM})
+endif()
+
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()

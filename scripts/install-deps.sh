@@ -6,6 +6,9 @@ set -euo pipefail
 
 packages=(
   build-essential cmake pkg-config
+  # Caches compiled objects (CMakeLists.txt): rebuilds of unchanged sources
+  # skip the compiler.
+  ccache
   libeigen3-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcairo2-dev
