@@ -12,19 +12,19 @@
 namespace mannequin::interpret {
 namespace {
 
-// Measured at shipping (docs/model-card.md, interpreter-v7, read with the
+// Measured at shipping (docs/model-card.md, interpreter-v9, read with the
 // mirror average and the joints read near each heatmap's peak) plus a
 // margin of about 10%.
-constexpr double kMaxPaMpjpeLimbs = 0.127;  // metres (measured 0.1148 on 150 sketches)
-constexpr double kMaxMpjpe = 0.126;         // metres (0.1144)
-constexpr double kMaxJoint2dPx = 15.5;      // pixels of a 512-pixel canvas (14.08)
-constexpr double kMaxChamfer = 0.060;       // metres (0.0545)
+constexpr double kMaxPaMpjpeLimbs = 0.125;  // metres (measured 0.1138 on 150 sketches)
+constexpr double kMaxMpjpe = 0.124;         // metres (0.1128)
+constexpr double kMaxJoint2dPx = 15.4;      // pixels of a 512-pixel canvas (14.03)
+constexpr double kMaxChamfer = 0.060;       // metres (0.0541)
 // Limbs that truly leave the image plane by > 30% of their length and come
 // out pointing the right way (toward or away from the viewer); chance is 0.5.
-constexpr double kMinDepthSignAccuracy = 0.80;  // (0.869 of 776)
+constexpr double kMinDepthSignAccuracy = 0.80;  // (0.871 of 776)
 // The same split drawn into images and traced back, as `infer` reads PNG
-// scans (measured 0.1172 on 150 sketches).
-constexpr double kMaxScanPaMpjpeLimbs = 0.129;
+// scans (measured 0.1151 on 150 sketches).
+constexpr double kMaxScanPaMpjpeLimbs = 0.127;
 
 const std::string kModel = std::string(MANNEQUIN_SOURCE_DIR) + "/models/interpreter.pt";
 
