@@ -87,6 +87,10 @@ bool NetworkConfig::isValid(std::string* why) const {
     if (why) *why = "network: widths must be in [8, 512], lifter_hidden >= 32 and lifter_layers in [1, 6]";
     return false;
   }
+  if (bone_features && !depth_signs) {
+    if (why) *why = "network: bone_features needs depth_signs (the features at the joints)";
+    return false;
+  }
   if (lifter_input != "features" && lifter_input != "proxies") {
     if (why) *why = "network: lifter_input must be \"features\" or \"proxies\"";
     return false;
@@ -109,6 +113,7 @@ void visitNetworkFields(Config& c, Visit&& visit) {
   visit("lifter_layers", c.lifter_layers);
   visit("lifter_input", c.lifter_input);
   visit("depth_signs", c.depth_signs);
+  visit("bone_features", c.bone_features);
   visit("precision", c.precision);
 }
 
@@ -151,6 +156,7 @@ InterpreterNetImpl::InterpreterNetImpl(const NetworkConfig& c)
   int lifter_out = body::kJointCount * 6 + kShapeSize;
   if (c.depth_signs) {
     lifter_in += body::kJointCount * w1;  // decoder features at each detected joint
+    if (c.bone_features) lifter_in += body::kJointCount * w1;  // and at each bone's midpoint
     lifter_out += body::kJointCount;      // a global depth-sign reading per bone
     // Per bone: features at parent, child and midpoint, both ends' image
     // positions, and which bone it is.
@@ -242,6 +248,7 @@ NetworkOutput InterpreterNetImpl::forward(const torch::Tensor& raster) {
     const torch::Tensor parents = torch::tensor(parent_index, torch::kLong);
     parents_xy = xy.index_select(1, parents);
     const torch::Tensor at_middles = sampleFeatures(y1, (xy + parents_xy) / 2);
+    if (config_.bone_features) inputs.push_back(at_middles.flatten(1));
     const torch::Tensor bone_id = torch::eye(body::kJointCount, raster.options()).unsqueeze(0).expand({B, -1, -1});
     const torch::Tensor bone_in = torch::cat({at_joints.index_select(1, parents), at_joints, at_middles, parents_xy, xy, bone_id}, 2);
     out.depth_sign_logits = sign_head_->forward(bone_in.flatten(0, 1)).view({B, body::kJointCount});

@@ -47,6 +47,32 @@ TEST(Network, DepthSignHeadGivesOneLogitPerBone) {
   EXPECT_FALSE(NetworkConfig::fromJson(nlohmann::json::object()).depth_signs);  // older models
 }
 
+TEST(Network, BoneFeaturesWidenOnlyTheLifterInput) {
+  torch::manual_seed(0);
+  NetworkConfig joints_only = tiny();
+  joints_only.depth_signs = true;
+  NetworkConfig bones = joints_only;
+  bones.bone_features = true;
+  InterpreterNet a(joints_only), b(bones);
+  const auto pa = a->named_parameters(), pb = b->named_parameters();
+  EXPECT_EQ(pa.size(), pb.size());
+  // One more block of decoder features (the heatmap head's input width) per bone.
+  const int64_t width = pa["heatmap_head.weight"].size(1);
+  EXPECT_EQ(pb["lifter.0.weight"].size(1) - pa["lifter.0.weight"].size(1), 24 * width);
+  EXPECT_EQ(pa["sign_head.0.weight"].sizes(), pb["sign_head.0.weight"].sizes());
+  b->eval();
+  torch::NoGradGuard guard;
+  const NetworkOutput out = b->forward(torch::rand({2, 1, 64, 64}));
+  EXPECT_EQ(out.rotations6d.sizes(), (std::vector<int64_t>{2, 24, 6}));
+  EXPECT_TRUE(torch::isfinite(out.rotations6d).all().item<bool>());
+  EXPECT_TRUE(NetworkConfig::fromJson(bones.toJson()).bone_features);
+  EXPECT_FALSE(NetworkConfig::fromJson(nlohmann::json::object()).bone_features);  // older models
+  bones.depth_signs = false;  // the midpoints are found from the joints' head
+  std::string why;
+  EXPECT_FALSE(bones.isValid(&why));
+  EXPECT_NE(why.find("bone_features"), std::string::npos) << why;
+}
+
 TEST(Network, DeeperLifterAddsLayersAndKeepsTheOlderNames) {
   NetworkConfig c = tiny();
   c.lifter_layers = 3;

@@ -43,6 +43,11 @@ struct NetworkConfig {
   // head (architecture 2b: the signs decide most of the 3D error). Off in
   // models trained before it existed.
   bool depth_signs = false;
+  // With depth_signs: the lifter also reads the decoder's features at each
+  // bone's midpoint, where the sketch shows which stroke is drawn over which
+  // and how the cylinder narrows (depth cues the joints' own features can
+  // miss). Off in models trained before it existed.
+  bool bone_features = false;
   // The convolutional trunk's arithmetic: "float32", or "bfloat16" (CPU
   // autocast; weights, heads, soft-argmax and lifter stay float32), about
   // twice as fast to train and three times as fast to run on CPUs with
