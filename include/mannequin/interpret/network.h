@@ -45,8 +45,8 @@ struct NetworkConfig {
   bool depth_signs = false;
   // With depth_signs: the lifter also reads the decoder's features at each
   // bone's midpoint, where the sketch shows which stroke is drawn over which
-  // and how the cylinder narrows (depth cues the joints' own features can
-  // miss). Off in models trained before it existed.
+  // and how the cylinder narrows. interpreter-v10 tried it and read worse
+  // than v9 without it (docs/model-card.md, "Next steps"); off by default.
   bool bone_features = false;
   // The convolutional trunk's arithmetic: "float32", or "bfloat16" (CPU
   // autocast; weights, heads, soft-argmax and lifter stay float32), about
