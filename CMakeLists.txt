@@ -54,6 +54,10 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+# JPEG photos for the tracer: libjpeg-turbo decodes, libexif reads the
+# orientation.
+find_package(JPEG REQUIRED)
+pkg_check_modules(EXIF REQUIRED IMPORTED_TARGET libexif)
 # libtorch (Debian's libtorch-dev) for the interpret module only; found here so
 # its imported targets are visible to every directory that links interpret.
 if(MANNEQUIN_WITH_TORCH)

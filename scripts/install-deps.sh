@@ -12,6 +12,8 @@ packages=(
   libeigen3-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcairo2-dev
+  # JPEG photos for the tracer (decoding; the EXIF orientation tag).
+  libjpeg62-turbo-dev libexif-dev
   libtorch-dev
   # libtorch's matrix products go through the libblas.so.3 alternative,
   # which is otherwise the unoptimised reference BLAS; OpenBLAS (the OpenMP

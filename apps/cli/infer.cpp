@@ -18,8 +18,8 @@ namespace fs = std::filesystem;
 class InferCommand : public Command {
  public:
   CLI::App* add(CLI::App& parent) override {
-    CLI::App* sub = parent.add_subcommand("infer", "Read sketches (SVG, sketch JSON, or a PNG scan or photo, traced) and write posed mannequins (pose JSON)");
-    sub->add_option("files", files_, "Sketch files: .svg, .json or .png")->required();
+    CLI::App* sub = parent.add_subcommand("infer", "Read sketches (SVG, sketch JSON, or a PNG or JPEG scan or photo, traced) and write posed mannequins (pose JSON)");
+    sub->add_option("files", files_, "Sketch files: .svg, .json, .png or .jpg")->required();
     sub->add_option("--out", out_, "Output folder (created if needed); writes <stem>.json")->capture_default_str();
     sub->add_option("--model", model_, "Interpreter model")->capture_default_str();
     sub->add_flag("--glb", glb_, "Also write <stem>.glb (the mannequin in the sketch's camera frame)");

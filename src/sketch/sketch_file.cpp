@@ -29,11 +29,7 @@ std::string lowerExtension(const std::filesystem::path& path) {
 Sketch readSketchText(std::string_view text, std::string_view source) {
   const std::span<const std::byte> bytes(reinterpret_cast<const std::byte*>(text.data()),
                                          text.size());
-  if (looksLikePng(bytes)) return tracePng(bytes, TraceOptions{}, source);
-  if (text.starts_with("\xFF\xD8\xFF")) {
-    throw InputError(std::string(source) +
-                     ": a JPEG image: only PNG images are traced (save or convert it as PNG)");
-  }
+  if (looksLikePng(bytes) || looksLikeJpeg(bytes)) return traceImage(bytes, TraceOptions{}, source);
   std::size_t i = text.starts_with("\xEF\xBB\xBF") ? 3 : 0;
   while (i < text.size() && std::isspace(static_cast<unsigned char>(text[i]))) ++i;
   if (i < text.size() && text[i] == '<') {
@@ -46,19 +42,23 @@ Sketch readSketchText(std::string_view text, std::string_view source) {
   if (i < text.size() && text[i] == '{') return readSketchJson(text, source);
   throw InputError(std::string(source) +
                    ": not a sketch: expected SVG (starting with '<'), sketch JSON (starting "
-                   "with '{') or a PNG image");
+                   "with '{'), a PNG or a JPEG image");
 }
 
 Sketch readSketchFile(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string() + ": cannot open the file");
-  // A PNG (by name or by content) is a scan or photo to trace; it may be
-  // larger than a text format.
+  // A PNG or JPEG (by name or by content) is a scan or photo to trace; it
+  // may be larger than a text format.
   char head[8] = {};
   in.read(head, sizeof head);
   const std::span<const std::byte> head_bytes(reinterpret_cast<const std::byte*>(head),
                                               std::size_t(in.gcount()));
-  if (lowerExtension(path) == ".png" || looksLikePng(head_bytes)) return tracePngFile(path);
+  const std::string ext = lowerExtension(path);
+  if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || looksLikePng(head_bytes) ||
+      looksLikeJpeg(head_bytes)) {
+    return traceImageFile(path);
+  }
   in.clear();
   in.seekg(0, std::ios::end);
   const std::streamoff size = in.tellg();

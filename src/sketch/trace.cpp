@@ -622,23 +622,32 @@ Sketch tracePng(std::span<const std::byte> png, const TraceOptions& options,
   return traceInk(decodePngInk(png, options, source), options, source, info);
 }
 
-Sketch tracePngFile(const std::filesystem::path& path, const TraceOptions& options,
-                    TraceInfo* info) {
-  constexpr std::size_t kMaxPngBytes = 256u << 20;
+Sketch traceImage(std::span<const std::byte> image, const TraceOptions& options,
+                  std::string_view source, TraceInfo* info) {
+  if (looksLikeJpeg(image)) {
+    return traceInk(decodeJpegInk(image, options, source), options, source, info);
+  }
+  if (looksLikePng(image)) return tracePng(image, options, source, info);
+  throw InputError(str(source) + ": not a PNG or JPEG file");
+}
+
+Sketch traceImageFile(const std::filesystem::path& path, const TraceOptions& options,
+                      TraceInfo* info) {
+  constexpr std::size_t kMaxImageBytes = 256u << 20;
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string() + ": cannot open the file");
   in.seekg(0, std::ios::end);
   const std::streamoff size = in.tellg();
   if (size < 0) throw InputError(path.string() + ": cannot read the file");
-  if (std::size_t(size) > kMaxPngBytes) {
-    throw InputError(path.string() + ": the file is larger than " + std::to_string(kMaxPngBytes) +
+  if (std::size_t(size) > kMaxImageBytes) {
+    throw InputError(path.string() + ": the file is larger than " + std::to_string(kMaxImageBytes) +
                      " bytes");
   }
   in.seekg(0);
   std::vector<std::byte> bytes(static_cast<std::size_t>(size));
   in.read(reinterpret_cast<char*>(bytes.data()), size);
   if (!in) throw InputError(path.string() + ": cannot read the file");
-  return tracePng(bytes, options, path.string(), info);
+  return traceImage(bytes, options, path.string(), info);
 }
 
 TraceStages traceStages(const WorkingImage& image, const TraceOptions& options,

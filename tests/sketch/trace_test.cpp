@@ -1,10 +1,13 @@
 // Tracing PNG scans and photos: a drawing rendered to a PNG and traced back
 // lies where the drawing was and covers all of it, in few strokes, also
 // when photographed under uneven light on grey, noisy paper; lines that
-// cross or meet stay whole strokes; bad or empty pictures are clear errors.
+// cross or meet stay whole strokes; a JPEG photo reads as its PNG, upright
+// however the phone stored it; bad or empty pictures are clear errors.
 #include <gtest/gtest.h>
 
 #include <cairo.h>
+#include <jpeglib.h>
+#include <cstdio>  // before jpeglib.h
 
 #include <algorithm>
 #include <chrono>
@@ -844,12 +847,17 @@ TEST(Trace, CorruptFilesAreAClearError) {
   const fs::path dir = fs::temp_directory_path() / "mannequin_trace_test_bad";
   fs::create_directories(dir);
   std::ofstream(dir / "fake.png") << "{\"width\": 1}";
-  EXPECT_NE(errorOf([&] { readSketchFile(dir / "fake.png"); }).find("fake.png: not a PNG file"),
-            std::string::npos);
+  EXPECT_NE(
+      errorOf([&] { readSketchFile(dir / "fake.png"); }).find("fake.png: not a PNG or JPEG file"),
+      std::string::npos);
   EXPECT_NE(errorOf([&] { readSketchFile(dir / "missing.png"); }).find("cannot open"),
             std::string::npos);
   std::ofstream(dir / "photo.jpg", std::ios::binary) << "\xFF\xD8\xFF\xE0 JFIF";
-  EXPECT_NE(errorOf([&] { readSketchFile(dir / "photo.jpg"); }).find("only PNG images are traced"),
+  EXPECT_NE(
+      errorOf([&] { readSketchFile(dir / "photo.jpg"); }).find("photo.jpg: cannot decode the JPEG"),
+      std::string::npos);
+  std::ofstream(dir / "notes.jpg") << "not a photo";
+  EXPECT_NE(errorOf([&] { readSketchFile(dir / "notes.jpg"); }).find("not a PNG or JPEG file"),
             std::string::npos);
   fs::remove_all(dir);
 }
@@ -865,6 +873,221 @@ TEST(Trace, OptionsAreChecked) {
   o.join_angle_deg = 120;
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_NE(errorOf([&] { tracePng(renderPng(figure(), {}), o, "x.png"); }).find("join_angle_deg"),
+            std::string::npos);
+}
+
+// --- JPEG photos ----------------------------------------------------------
+
+// The drawing as a phone would store it: the pixels turned or mirrored for
+// an EXIF orientation (the viewer undoes it), `upright` stays the truth.
+// 2 mirrored, 3 upside down, 6 turned a quarter anticlockwise (a viewer
+// turns it clockwise: the usual portrait photo), 8 turned clockwise.
+Sketch storedFor(const Sketch& upright, int orientation) {
+  const double w = upright.width, h = upright.height;
+  Sketch s = upright;
+  if (orientation == 6 || orientation == 8) std::swap(s.width, s.height);
+  for (Stroke& stroke : s.strokes) {
+    for (Eigen::Vector2d& p : stroke.points) {
+      const double u = p.x(), v = p.y();
+      switch (orientation) {
+        case 2:
+          p = V(w - u, v);
+          break;
+        case 3:
+          p = V(w - u, h - v);
+          break;
+        case 6:
+          p = V(v, w - u);
+          break;
+        case 8:
+          p = V(h - v, u);
+          break;
+        default:
+          break;
+      }
+    }
+  }
+  return s;
+}
+
+// The smallest EXIF block that says `orientation`: a big-endian TIFF
+// header and IFD0 with the one tag 0x0112.
+std::vector<unsigned char> exifOrientationBlock(int orientation) {
+  return {'E',  'x',  'i', 'f', 0, 0, 'M', 'M', 0, 42,
+          0,    0,    0,   8,  // header, IFD0 at 8
+          0,    1,             // one entry
+          0x01, 0x12, 0,   3,   0, 0, 0,   1,   0, (unsigned char)orientation,
+          0,    0,    0,   0,   0, 0};  // no next IFD
+}
+
+// Encodes the PNG's pixels as an RGB JPEG (the colour path a camera
+// takes), with an EXIF orientation when `orientation` > 0.
+Bytes pngToJpeg(const Bytes& png, int quality = 85, int orientation = 0) {
+  TraceOptions full_size;
+  full_size.max_working_size = 8192;
+  const RasterImage ink = decodePngInk(png, full_size).ink;
+  std::vector<unsigned char> rgb(ink.pixels.size() * 3);
+  for (std::size_t i = 0; i < ink.pixels.size(); ++i) {
+    const auto v = static_cast<unsigned char>(std::lround(255 * (1 - ink.pixels[i])));
+    rgb[3 * i] = rgb[3 * i + 1] = rgb[3 * i + 2] = v;
+  }
+  jpeg_compress_struct cinfo{};
+  jpeg_error_mgr errors{};
+  cinfo.err = jpeg_std_error(&errors);
+  jpeg_create_compress(&cinfo);
+  unsigned char* out = nullptr;
+  unsigned long size = 0;
+  jpeg_mem_dest(&cinfo, &out, &size);
+  cinfo.image_width = JDIMENSION(ink.width);
+  cinfo.image_height = JDIMENSION(ink.height);
+  cinfo.input_components = 3;
+  cinfo.in_color_space = JCS_RGB;
+  jpeg_set_defaults(&cinfo);
+  jpeg_set_quality(&cinfo, quality, TRUE);
+  jpeg_start_compress(&cinfo, TRUE);
+  if (orientation > 0) {
+    const std::vector<unsigned char> exif = exifOrientationBlock(orientation);
+    jpeg_write_marker(&cinfo, JPEG_APP0 + 1, exif.data(), unsigned(exif.size()));
+  }
+  while (cinfo.next_scanline < cinfo.image_height) {
+    unsigned char* row = rgb.data() + std::size_t(cinfo.next_scanline) * ink.width * 3;
+    jpeg_write_scanlines(&cinfo, &row, 1);
+  }
+  jpeg_finish_compress(&cinfo);
+  jpeg_destroy_compress(&cinfo);
+  Bytes jpeg(reinterpret_cast<const std::byte*>(out),
+             reinterpret_cast<const std::byte*>(out) + size);
+  std::free(out);
+  return jpeg;
+}
+
+TEST(Trace, JpegPhotoTracesLikeItsPng) {
+  const Sketch drawing = figure();
+  // A photo under uneven light on grey paper, saved at a phone's quality:
+  // the block artefacts are below the paper's noise.
+  Look photo;
+  photo.paper = 0.8;
+  photo.light_falloff = 0.3;
+  photo.noise = 0.02;
+  const Bytes png = renderPng(drawing, photo);
+  const Bytes jpeg = pngToJpeg(png, 80);
+  TraceInfo info, png_info;
+  const Sketch traced = traceImage(jpeg, {}, "photo.jpg", &info);
+  const Sketch from_png = traceImage(png, {}, "photo.png", &png_info);
+  EXPECT_EQ(traced.width, 800);
+  EXPECT_EQ(traced.height, 800);
+  const Chamfer c = chamfer(drawing, traced, 2.0);
+  const Chamfer p = chamfer(drawing, from_png, 2.0);
+  std::printf("JPEG at quality 80: mean %.2f px, %.1f%% covered; its PNG: %.2f px, %.1f%%\n",
+              c.traced_mean, 100 * c.covered, p.traced_mean, 100 * p.covered);
+  EXPECT_LT(c.traced_mean, 0.8) << c;
+  EXPECT_GT(c.covered, 0.97) << c;
+  // About as good as the lossless file.
+  EXPECT_LT(c.traced_mean, p.traced_mean + 0.3) << c << " PNG: " << p;
+  EXPECT_GT(c.covered, p.covered - 0.01) << c << " PNG: " << p;
+  EXPECT_NEAR(info.pen_width, png_info.pen_width, 0.7) << describe(info);
+  validateSketch(traced, "traced JPEG");
+}
+
+TEST(Trace, JpegIsReadUprightByItsExifOrientation) {
+  // Landscape, so a quarter turn that is not undone changes the size.
+  const Sketch upright = onLandscapePage(1000);
+  for (int orientation : {1, 2, 3, 6, 8}) {
+    const Sketch stored = storedFor(upright, orientation);
+    const Bytes jpeg = pngToJpeg(renderPng(stored, {}), 90, orientation);
+    const Sketch traced = traceImage(jpeg, {}, "phone.jpg");
+    EXPECT_EQ(traced.width, 1000) << "orientation " << orientation;
+    EXPECT_EQ(traced.height, 750) << "orientation " << orientation;
+    const Chamfer c = chamfer(upright, traced, 2.0);
+    EXPECT_LT(c.traced_mean, 0.8) << "orientation " << orientation << ": " << c;
+    EXPECT_GT(c.covered, 0.97) << "orientation " << orientation << ": " << c;
+  }
+  // Without the tag the stored pixels are read as they are.
+  const Sketch turned = storedFor(upright, 6);
+  const Sketch as_stored = traceImage(pngToJpeg(renderPng(turned, {})), {}, "untagged.jpg");
+  EXPECT_EQ(as_stored.width, 750);
+  EXPECT_LT(chamfer(turned, as_stored, 2.0).traced_mean, 0.8);
+}
+
+TEST(Trace, OrientUprightTurnsAndMirrorsPixels) {
+  // 3 wide, 2 tall, every pixel different: row-major 0 1 2 / 3 4 5.
+  RasterImage stored;
+  stored.width = 3;
+  stored.height = 2;
+  stored.pixels = {0, 1, 2, 3, 4, 5};
+  auto pixels = [&](int orientation) { return orientUpright(stored, orientation).pixels; };
+  EXPECT_EQ(pixels(1), std::vector<float>({0, 1, 2, 3, 4, 5}));
+  EXPECT_EQ(pixels(2), std::vector<float>({2, 1, 0, 5, 4, 3}));
+  EXPECT_EQ(pixels(3), std::vector<float>({5, 4, 3, 2, 1, 0}));
+  EXPECT_EQ(pixels(4), std::vector<float>({3, 4, 5, 0, 1, 2}));
+  // Turned a quarter clockwise: the left column, read bottom to top, is the
+  // top row.
+  EXPECT_EQ(pixels(6), std::vector<float>({3, 0, 4, 1, 5, 2}));
+  EXPECT_EQ(pixels(8), std::vector<float>({2, 5, 1, 4, 0, 3}));
+  EXPECT_EQ(pixels(5), std::vector<float>({0, 3, 1, 4, 2, 5}));
+  EXPECT_EQ(pixels(7), std::vector<float>({5, 2, 4, 1, 3, 0}));
+  EXPECT_EQ(orientUpright(stored, 6).width, 2);
+  EXPECT_EQ(orientUpright(stored, 6).height, 3);
+  EXPECT_THROW(orientUpright(stored, 9), InputError);
+}
+
+TEST(Trace, LargeJpegShrinksWhileDecodingAndMapsBack) {
+  const Sketch drawing = onLandscapePage(3600);
+  Look look;
+  look.line_width = 9;
+  const Bytes jpeg = pngToJpeg(renderPng(drawing, look), 85);
+  TraceOptions options;
+  options.max_working_size = 800;  // 3600 px: halved in the DCT, then area-averaged
+  TraceInfo info;
+  const Sketch traced = traceImage(jpeg, options, "large.jpg", &info);
+  EXPECT_EQ(info.working_width, 800);
+  EXPECT_EQ(info.working_height, 600);
+  EXPECT_NEAR(info.scale, 4.5, 1e-9);
+  EXPECT_EQ(traced.width, 3600);
+  EXPECT_EQ(traced.height, 2700);
+  // A working pixel is 4.5 of the photo's.
+  const Chamfer c = chamfer(drawing, traced, 9.0);
+  EXPECT_LT(c.traced_mean, 3.0) << c;
+  EXPECT_GT(c.covered, 0.97) << c;
+}
+
+TEST(Trace, ReadSketchFileTakesJpeg) {
+  const fs::path dir = fs::temp_directory_path() / "mannequin_trace_test_jpeg";
+  fs::create_directories(dir);
+  const Bytes jpeg = pngToJpeg(renderPng(figure(), {}));
+  for (const char* name : {"photo.jpg", "photo.JPEG", "photo_without_extension"}) {
+    const fs::path path = dir / name;
+    std::ofstream(path, std::ios::binary)
+        .write(reinterpret_cast<const char*>(jpeg.data()), std::streamsize(jpeg.size()));
+    const Sketch s = readSketchFile(path);
+    EXPECT_EQ(s.width, 800) << name;
+    EXPECT_GT(s.strokes.size(), 5u) << name;
+  }
+  const std::string text(reinterpret_cast<const char*>(jpeg.data()), jpeg.size());
+  EXPECT_GT(readSketchText(text, "upload").strokes.size(), 5u);
+  fs::remove_all(dir);
+}
+
+TEST(Trace, DamagedJpegsAreAClearError) {
+  const Bytes jpeg = pngToJpeg(renderPng(figure(), {}));
+  const Bytes png = renderPng(figure(), {});
+  EXPECT_NE(errorOf([&] { decodeJpegInk(png, {}, "a.jpg"); }).find("a.jpg: not a JPEG file"),
+            std::string::npos);
+  const Bytes header_only(jpeg.begin(), jpeg.begin() + 4);
+  EXPECT_NE(
+      errorOf([&] { traceImage(header_only, {}, "b.jpg"); }).find("b.jpg: cannot decode the JPEG"),
+      std::string::npos);
+  const Bytes truncated(jpeg.begin(), jpeg.begin() + jpeg.size() / 2);
+  const std::string cut = errorOf([&] { traceImage(truncated, {}, "c.jpg"); });
+  EXPECT_NE(cut.find("c.jpg: cannot decode the JPEG: the file is cut short"), std::string::npos)
+      << cut;
+  // A header claiming more pixels than the limit: refused before decoding.
+  TraceOptions small_limit;
+  small_limit.max_input_pixels = 1e5;
+  EXPECT_NE(errorOf([&] { traceImage(jpeg, small_limit, "d.jpg"); }).find("more than the limit"),
+            std::string::npos);
+  const Bytes text{std::byte{'h'}, std::byte{'i'}};
+  EXPECT_NE(errorOf([&] { traceImage(text, {}, "e.bin"); }).find("not a PNG or JPEG file"),
             std::string::npos);
 }
 

@@ -7,7 +7,7 @@
 //   sketch_json.h  sketchFromJson / sketchToJson (architecture section 5)
 //   sketch_file.h  readSketchFile / writeSketchFile, either format
 //   raster.h       normalizationTransform, SimilarityTransform, Rasterizer
-//   trace.h        tracePng / traceInk: a scan or photo of a pen sketch to strokes
+//   trace.h        traceImage / traceInk: a PNG or JPEG scan or photo of a pen sketch to strokes
 //
 // Frames: sketch pixels (SVG user units, origin top-left, y down) and raster
 // pixels (the same orientation, size x size). SimilarityTransform maps the

@@ -1,12 +1,15 @@
-// Tracing a raster drawing into strokes: a PNG scan or phone photo of a pen
-// sketch becomes a Sketch that the rest of the pipeline reads like an SVG.
+// Tracing a raster drawing into strokes: a PNG scan or a JPEG phone photo
+// of a pen sketch becomes a Sketch that the rest of the pipeline reads like
+// an SVG.
 //
 // The pipeline, each step small and well known:
 //
-//   1. decode (Cairo): RGB, RGBA (transparent = paper), grey, palette; an
-//      image whose longer side exceeds max_working_size is area-downscaled
-//      to that size first, so a 12-megapixel photo costs about as much as a
-//      1600 px scan; coordinates are mapped back at the end;
+//   1. decode: PNG through Cairo (RGB, RGBA with transparent = paper, grey,
+//      palette), JPEG through libjpeg-turbo (RGB or grey; turned upright by
+//      its EXIF orientation, read with libexif); an image whose longer side
+//      exceeds max_working_size is area-downscaled to that size first, so a
+//      12-megapixel photo costs about as much as a 1600 px scan;
+//      coordinates are mapped back at the end;
 //   2. luminance L = 0.2126 R + 0.7152 G + 0.0722 B (sRGB-encoded, 0 black
 //      .. 1 white);
 //   3. binarise (ThresholdMode): by default the paper's brightness B(x) is
@@ -37,10 +40,10 @@
 // canvas = the image's width x height, every stroke's width the measured pen
 // width, labels unknown. A closed loop repeats its first node at the end.
 //
-// Errors are InputError naming the source: not a PNG, a PNG that can't be
-// decoded, an image too large, no ink found (a blank page), an image too
-// dark to have light paper (a dark photo, a negative, a board), or ink
-// nearly everywhere.
+// Errors are InputError naming the source: neither PNG nor JPEG, a file
+// that can't be decoded (damaged, cut short, CMYK), an image too large, no ink found (a blank
+// page), an image too dark to have light paper (a dark photo, a negative, a board), or ink nearly
+// everywhere.
 #pragma once
 
 #include <cstddef>
@@ -151,12 +154,33 @@ Sketch traceInk(const RasterImage& ink, const TraceOptions& options = {},
 // Decode + trace; coordinates in the PNG's own pixels, canvas its size.
 Sketch tracePng(std::span<const std::byte> png, const TraceOptions& options = {},
                 std::string_view source = "PNG", TraceInfo* info = nullptr);
-// Reads the file (at most 256 MiB) and traces it; errors name the file.
-Sketch tracePngFile(const std::filesystem::path& path, const TraceOptions& options = {},
-                    TraceInfo* info = nullptr);
+
+// Decodes a JPEG (RGB or grey) and turns it upright by its EXIF orientation
+// tag, then downscales as decodePngInk. Coordinates (and source_width,
+// source_height) are those of the upright photo, as a viewer shows it.
+// Throws InputError naming `source`: not a JPEG, damaged or cut short,
+// CMYK, too large.
+WorkingImage decodeJpegInk(std::span<const std::byte> jpeg, const TraceOptions& options = {},
+                           std::string_view source = "JPEG");
+
+// The image as shown upright for an EXIF orientation (1 .. 8; 1 as
+// stored, 6 stored turned a quarter anticlockwise, so shown turned a
+// quarter clockwise). Throws InputError for another value.
+RasterImage orientUpright(const RasterImage& stored, int orientation);
+
+// Decode (PNG or JPEG, by content) + trace; coordinates in the image's own
+// pixels (upright), canvas its size.
+Sketch traceImage(std::span<const std::byte> image, const TraceOptions& options = {},
+                  std::string_view source = "image", TraceInfo* info = nullptr);
+// Reads the file (at most 256 MiB) and traces it as traceImage; errors name
+// the file.
+Sketch traceImageFile(const std::filesystem::path& path, const TraceOptions& options = {},
+                      TraceInfo* info = nullptr);
 
 // True if the bytes start with the 8-byte PNG signature.
 bool looksLikePng(std::span<const std::byte> data);
+// True if the bytes start with a JPEG's start-of-image marker (FF D8 FF).
+bool looksLikeJpeg(std::span<const std::byte> data);
 
 // The binary image after thresholding and speck removal (1 ink, 0 paper),
 // and its skeleton, both working size: the intermediate steps, for pictures
