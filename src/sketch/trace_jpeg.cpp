@@ -1,6 +1,6 @@
 // JPEG decoding for the tracer: a phone photo of a pen sketch. libjpeg-turbo
-// decodes (shrinking by 1/2, 1/4 or 1/8 in the DCT when the photo is far
-// larger than the working size), libexif reads the camera's orientation tag
+// decodes (shrinking by 1/2, 1/4 or 1/8 in the DCT when the photo is at
+// least twice the working size), libexif reads the camera's orientation tag
 // so a photo taken with the phone held upright reads upright, and the
 // shared downscaling of workingImage() does the rest.
 #include <cstdio>  // before jpeglib.h, which uses FILE and size_t
@@ -179,7 +179,7 @@ WorkingImage decodeJpegInk(std::span<const std::byte> jpeg, const TraceOptions& 
     return InputError(name + ": cannot decode the JPEG: " + what + " (" + d.errors.message + ")");
   };
   if (!readHeader(d, jpeg.data(), jpeg.size())) throw fail("no readable header");
-  // Now: the saved markers are freed when decoding finishes.
+  // Read before decoding: finishing the decode frees the saved markers.
   const int orientation = exifOrientation(d.cinfo);
   const JDIMENSION w = d.cinfo.image_width, h = d.cinfo.image_height;
   // Checked before the pixels are allocated: a few bytes can claim a
@@ -194,12 +194,14 @@ WorkingImage decodeJpegInk(std::span<const std::byte> jpeg, const TraceOptions& 
     throw InputError(name + ": a CMYK JPEG: save it as an RGB or greyscale JPEG, or as PNG");
   }
   d.cinfo.out_color_space = JCS_RGB;
-  // Shrink in the DCT while the image stays at least twice the working
-  // size, so the area-averaging downscale still makes the final step.
+  // Shrink in the DCT (by 1/2, 1/4 or 1/8: cheap, and it averages) while
+  // the image stays at least the working size; the area-averaging
+  // downscale makes the last step. A 12-megapixel photo decodes at 1/2.
   const unsigned longest = std::max(w, h);
   unsigned denominator = 1;
-  while (denominator < 8 && longest / (denominator * 2) >= 2u * unsigned(options.max_working_size))
+  while (denominator < 8 && longest / (denominator * 2) >= unsigned(options.max_working_size)) {
     denominator *= 2;
+  }
   d.cinfo.scale_num = 1;
   d.cinfo.scale_denom = denominator;
   if (!calcDimensions(d)) throw fail("bad image parameters");
@@ -207,8 +209,9 @@ WorkingImage decodeJpegInk(std::span<const std::byte> jpeg, const TraceOptions& 
   const int dw = int(d.cinfo.output_width), dh = int(d.cinfo.output_height);
   std::vector<unsigned char> rgb(std::size_t(dw) * dh * 3);
   if (!decodeRows(d, rgb.data())) throw fail("the file is damaged");
-  if (d.errors.cut_short)
+  if (d.errors.cut_short) {
     throw InputError(name + ": cannot decode the JPEG: the file is cut short");
+  }
 
   RasterImage stored;
   stored.width = dw;

@@ -6,8 +6,10 @@
 #include <gtest/gtest.h>
 
 #include <cairo.h>
-#include <jpeglib.h>
+
 #include <cstdio>  // before jpeglib.h
+
+#include <jpeglib.h>
 
 #include <algorithm>
 #include <chrono>
@@ -913,11 +915,14 @@ Sketch storedFor(const Sketch& upright, int orientation) {
 // The smallest EXIF block that says `orientation`: a big-endian TIFF
 // header and IFD0 with the one tag 0x0112.
 std::vector<unsigned char> exifOrientationBlock(int orientation) {
-  return {'E',  'x',  'i', 'f', 0, 0, 'M', 'M', 0, 42,
-          0,    0,    0,   8,  // header, IFD0 at 8
-          0,    1,             // one entry
-          0x01, 0x12, 0,   3,   0, 0, 0,   1,   0, (unsigned char)orientation,
-          0,    0,    0,   0,   0, 0};  // no next IFD
+  const auto o = static_cast<unsigned char>(orientation);
+  // clang-format off
+  return {'E', 'x', 'i', 'f', 0, 0,
+          'M', 'M', 0, 42, 0, 0, 0, 8,         // big-endian TIFF header, IFD0 at 8
+          0, 1,                                // one entry:
+          0x01, 0x12, 0, 3, 0, 0, 0, 1, 0, o, 0, 0,  // orientation, SHORT, 1 value
+          0, 0, 0, 0};                         // no next IFD
+  // clang-format on
 }
 
 // Encodes the PNG's pixels as an RGB JPEG (the colour path a camera
@@ -1037,7 +1042,7 @@ TEST(Trace, LargeJpegShrinksWhileDecodingAndMapsBack) {
   look.line_width = 9;
   const Bytes jpeg = pngToJpeg(renderPng(drawing, look), 85);
   TraceOptions options;
-  options.max_working_size = 800;  // 3600 px: halved in the DCT, then area-averaged
+  options.max_working_size = 800;  // 3600 px: a quarter in the DCT, then area-averaged
   TraceInfo info;
   const Sketch traced = traceImage(jpeg, options, "large.jpg", &info);
   EXPECT_EQ(info.working_width, 800);
