@@ -41,9 +41,9 @@
 // width, labels unknown. A closed loop repeats its first node at the end.
 //
 // Errors are InputError naming the source: neither PNG nor JPEG, a file
-// that can't be decoded (damaged, cut short, CMYK), an image too large, no ink found (a blank
-// page), an image too dark to have light paper (a dark photo, a negative, a board), or ink nearly
-// everywhere.
+// that can't be decoded (damaged, cut short, CMYK), an image too large, no
+// ink found (a blank page), an image too dark to have light paper (a dark
+// photo, a negative, a board), or ink nearly everywhere.
 #pragma once
 
 #include <cstddef>
