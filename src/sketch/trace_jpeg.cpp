@@ -226,7 +226,9 @@ WorkingImage decodeJpegInk(std::span<const std::byte> jpeg, const TraceOptions& 
   const bool swaps = orientation >= 5;
   WorkingImage out;
   try {
-    out = workingImage(orientUpright(stored, orientation), options);
+    // Upright as stored (the usual case): no copy of the pixels.
+    out = orientation == 1 ? workingImage(stored, options)
+                           : workingImage(orientUpright(stored, orientation), options);
   } catch (const InputError& e) {
     throw InputError(name + ": " + e.what());
   }

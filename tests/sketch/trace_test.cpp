@@ -19,6 +19,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <numbers>
 #include <random>
 #include <sstream>
@@ -732,21 +733,30 @@ TEST(Trace, HugeImageIsDownscaledAndMapsBack) {
   EXPECT_GT(r.covered, 0.98) << r;
 }
 
-TEST(Trace, ReadSketchFileTakesPng) {
-  const fs::path dir = fs::temp_directory_path() / "mannequin_trace_test";
+// Writes the image under each name in a temporary folder and reads it back
+// with readSketchFile, and its bytes with readSketchText (an upload): the
+// 800 px figure of strokes each time.
+void expectReadAsSketch(const Bytes& image, std::initializer_list<const char*> names,
+                        const char* folder) {
+  const fs::path dir = fs::temp_directory_path() / folder;
   fs::create_directories(dir);
-  const Bytes png = renderPng(figure(), {});
-  for (const char* name : {"drawing.png", "drawing.PNG", "drawing_without_extension"}) {
+  for (const char* name : names) {
     const fs::path path = dir / name;
     std::ofstream(path, std::ios::binary)
-        .write(reinterpret_cast<const char*>(png.data()), std::streamsize(png.size()));
+        .write(reinterpret_cast<const char*>(image.data()), std::streamsize(image.size()));
     const Sketch s = readSketchFile(path);
     EXPECT_EQ(s.width, 800) << name;
     EXPECT_GT(s.strokes.size(), 5u) << name;
   }
-  const std::string text(reinterpret_cast<const char*>(png.data()), png.size());
+  const std::string text(reinterpret_cast<const char*>(image.data()), image.size());
   EXPECT_GT(readSketchText(text, "upload").strokes.size(), 5u);
   fs::remove_all(dir);
+}
+
+TEST(Trace, ReadSketchFileTakesPng) {
+  expectReadAsSketch(renderPng(figure(), {}),
+                     {"drawing.png", "drawing.PNG", "drawing_without_extension"},
+                     "mannequin_trace_test");
 }
 
 // --- Errors ---------------------------------------------------------------
@@ -1057,20 +1067,9 @@ TEST(Trace, LargeJpegShrinksWhileDecodingAndMapsBack) {
 }
 
 TEST(Trace, ReadSketchFileTakesJpeg) {
-  const fs::path dir = fs::temp_directory_path() / "mannequin_trace_test_jpeg";
-  fs::create_directories(dir);
-  const Bytes jpeg = pngToJpeg(renderPng(figure(), {}));
-  for (const char* name : {"photo.jpg", "photo.JPEG", "photo_without_extension"}) {
-    const fs::path path = dir / name;
-    std::ofstream(path, std::ios::binary)
-        .write(reinterpret_cast<const char*>(jpeg.data()), std::streamsize(jpeg.size()));
-    const Sketch s = readSketchFile(path);
-    EXPECT_EQ(s.width, 800) << name;
-    EXPECT_GT(s.strokes.size(), 5u) << name;
-  }
-  const std::string text(reinterpret_cast<const char*>(jpeg.data()), jpeg.size());
-  EXPECT_GT(readSketchText(text, "upload").strokes.size(), 5u);
-  fs::remove_all(dir);
+  expectReadAsSketch(pngToJpeg(renderPng(figure(), {})),
+                     {"photo.jpg", "photo.JPEG", "photo_without_extension"},
+                     "mannequin_trace_test_jpeg");
 }
 
 TEST(Trace, DamagedJpegsAreAClearError) {
