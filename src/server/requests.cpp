@@ -6,6 +6,7 @@
 #include "mannequin/export/bvh.h"
 #include "mannequin/export/glb.h"
 #include "mannequin/export/pose_json.h"
+#include "mannequin/sketch/sketch_file.h"
 #include "mannequin/sketch/sketch_json.h"
 
 namespace mannequin::server {
@@ -128,6 +129,35 @@ sketch::Sketch sketchFromRequestBody(std::string_view body, const ServerLimits& 
     throw HttpError(400, "the sketch has no strokes; draw a figure first (\"strokes\": [{\"points\": [[x, y], ...]}])");
   }
   return sketch;
+}
+
+Reply traceReply(std::string_view body, const ServerLimits& limits) {
+  if (body.empty()) {
+    throw HttpError(
+        400, "the body is empty; send the drawing file itself (PNG, JPEG, SVG or sketch JSON)");
+  }
+  sketch::Sketch sketch;
+  try {
+    sketch = sketch::readSketchText(body, "the drawing");
+  } catch (const InputError& e) {
+    throw HttpError(400, e.what());
+  }
+  if (sketch.strokes.empty()) {
+    throw HttpError(
+        400, "the drawing has no strokes; open a drawing of a figure, or draw one on the page");
+  }
+  // The same limits as /api/interpret, which the page sends the strokes to next.
+  std::size_t points = 0;
+  for (const sketch::Stroke& stroke : sketch.strokes) points += stroke.points.size();
+  if (sketch.strokes.size() > static_cast<std::size_t>(limits.max_strokes) ||
+      points > static_cast<std::size_t>(limits.max_points)) {
+    throw HttpError(413, "the drawing reads as " + std::to_string(sketch.strokes.size()) +
+                             " strokes of " + std::to_string(points) + " points; at most " +
+                             std::to_string(limits.max_strokes) + " strokes and " +
+                             std::to_string(limits.max_points) +
+                             " points are accepted (is it a line drawing of one figure?)");
+  }
+  return jsonReply(sketch::sketchToJson(sketch));
 }
 
 Reply exportReply(std::string_view format, std::string_view body) {

@@ -55,6 +55,14 @@ interpret::InterpretOptions interpretOptions(const InterpretQuery& query);
 // building it, then the sketch format (400) and that it has strokes (400).
 sketch::Sketch sketchFromRequestBody(std::string_view body, const ServerLimits& limits);
 
+// POST /api/trace: a drawing file as it is (a PNG scan, a PNG or JPEG
+// photo, SVG or sketch JSON; the format is chosen by the content) -> the
+// sketch JSON of its strokes, in the file's own pixels (y down, a photo
+// turned upright by its EXIF orientation). Images are traced (sketch/trace.h).
+// HttpError 400 for an unreadable file or a blank page, 413 for more strokes
+// or points than /api/interpret accepts.
+Reply traceReply(std::string_view body, const ServerLimits& limits);
+
 // POST /api/export?format=glb|bvh|json: a mannequin-pose/1 document in, the file out.
 Reply exportReply(std::string_view format, std::string_view body);
 

@@ -34,8 +34,9 @@ namespace fs = std::filesystem;
 // answers 404 (unknown route) or 405 (known route, other method).
 const std::map<std::string, std::string>& apiRoutes() {
   static const std::map<std::string, std::string> routes = {
-      {"/api/interpret", "POST"}, {"/api/export", "POST"}, {"/api/health", "GET, HEAD"},
-      {"/api/study", "GET, HEAD"}, {"/api/study/plan", "GET, HEAD"}, {"/api/study/sessions", "POST"}};
+      {"/api/interpret", "POST"},   {"/api/trace", "POST"},           {"/api/export", "POST"},
+      {"/api/health", "GET, HEAD"}, {"/api/study", "GET, HEAD"},      {"/api/study/plan", "GET, HEAD"},
+      {"/api/study/sessions", "POST"}};
   return routes;
 }
 
@@ -86,13 +87,17 @@ void guarded(const httplib::Request& req, httplib::Response& res, Endpoint&& end
   }
 }
 
+// Which bodies an endpoint reads: JSON only (the sketch and pose
+// endpoints), or any file, whose format is told by its content (/api/trace).
+enum class BodyKind { kJson, kFile };
+
 // The request body, read through httplib's content reader so that only a
-// JSON body within the limit is kept, and the size limit holds for chunked
-// bodies too (httplib's own limit checks Content-Length only).
-std::string readJsonBody(const httplib::Request& req, httplib::Response& res, const httplib::ContentReader& reader,
-                         std::size_t max_bytes) {
+// body of the right kind within the limit is kept, and the size limit holds
+// for chunked bodies too (httplib's own limit checks Content-Length only).
+std::string readBody(const httplib::Request& req, httplib::Response& res,
+                     const httplib::ContentReader& reader, std::size_t max_bytes, BodyKind kind) {
   const std::string content_type = req.get_header_value("Content-Type");
-  const bool is_json = isJsonContentType(content_type);
+  const bool accepted = kind == BodyKind::kFile || isJsonContentType(content_type);
   std::string body;
   bool too_large = false;
   // A body refused (not JSON, or past the limit) is read on and dropped, up
@@ -101,11 +106,11 @@ std::string readJsonBody(const httplib::Request& req, httplib::Response& res, co
   const std::size_t max_dropped_bytes = 4 * max_bytes;
   std::size_t dropped_bytes = 0;
   const auto receive = [&](const char* data, std::size_t length) {
-    if (is_json && !too_large && body.size() + length <= max_bytes) {
+    if (accepted && !too_large && body.size() + length <= max_bytes) {
       body.append(data, length);
       return true;
     }
-    too_large = too_large || is_json;
+    too_large = too_large || accepted;
     body.clear();
     dropped_bytes += length;
     return dropped_bytes <= max_dropped_bytes;
@@ -120,13 +125,16 @@ std::string readJsonBody(const httplib::Request& req, httplib::Response& res, co
   // Gave up reading: the rest of the body is still on the wire. (httplib
   // adds the header itself when the client asked to close.)
   if (!read && req.get_header_value("Connection") != "close") res.set_header("Connection", "close");
-  if (!is_json) {
+  if (!accepted) {
     throw HttpError(415, "the body must be JSON sent with the header Content-Type: application/json, not \"" +
                              (content_type.empty() ? std::string("(none)") : content_type) + "\"");
   }
   if (too_large || res.status == 413) {
-    throw HttpError(413, "the request body is larger than the limit of " + std::to_string(max_bytes) +
-                             " bytes; send a smaller sketch (fewer or simpler strokes)");
+    throw HttpError(
+        413, "the request body is larger than the limit of " + std::to_string(max_bytes) +
+                 " bytes; " +
+                 (kind == BodyKind::kJson ? "send a smaller sketch (fewer or simpler strokes)"
+                                          : "send a smaller file (scale the image down)"));
   }
   if (!read) throw HttpError(400, "could not read the request body (connection closed or timed out)");
   return body;
@@ -210,21 +218,31 @@ struct Server::Impl {
 };
 
 void Server::Impl::addRoutes() {
-  http.Post("/api/interpret",
-            [this](const httplib::Request& req, httplib::Response& res, const httplib::ContentReader& reader) {
-              guarded(req, res, [&] {
-                const std::string body = readJsonBody(req, res, reader, options.limits.max_body_bytes);
-                const InterpretQuery query{req.get_param_value("fit"), req.get_param_value("alternatives")};
-                send(res, interpretReply(body, query, options.limits, interpreter));
-              });
-            });
-  http.Post("/api/export",
-            [this](const httplib::Request& req, httplib::Response& res, const httplib::ContentReader& reader) {
-              guarded(req, res, [&] {
-                const std::string body = readJsonBody(req, res, reader, options.limits.max_body_bytes);
-                send(res, exportReply(req.get_param_value("format"), body));
-              });
-            });
+  http.Post("/api/interpret", [this](const httplib::Request& req, httplib::Response& res,
+                                     const httplib::ContentReader& reader) {
+    guarded(req, res, [&] {
+      const std::string body =
+          readBody(req, res, reader, options.limits.max_body_bytes, BodyKind::kJson);
+      const InterpretQuery query{req.get_param_value("fit"), req.get_param_value("alternatives")};
+      send(res, interpretReply(body, query, options.limits, interpreter));
+    });
+  });
+  http.Post("/api/export", [this](const httplib::Request& req, httplib::Response& res,
+                                  const httplib::ContentReader& reader) {
+    guarded(req, res, [&] {
+      const std::string body =
+          readBody(req, res, reader, options.limits.max_body_bytes, BodyKind::kJson);
+      send(res, exportReply(req.get_param_value("format"), body));
+    });
+  });
+  http.Post("/api/trace", [this](const httplib::Request& req, httplib::Response& res,
+                                 const httplib::ContentReader& reader) {
+    guarded(req, res, [&] {
+      const std::string body =
+          readBody(req, res, reader, options.limits.max_body_bytes, BodyKind::kFile);
+      send(res, traceReply(body, options.limits));
+    });
+  });
   http.Get("/api/health", [this](const httplib::Request& req, httplib::Response& res) {
     guarded(req, res, [&] { send(res, jsonReply(healthJson(options, interpreter.metadata()))); });
   });
@@ -274,8 +292,9 @@ void Server::Impl::addStudyRoutes() {
           res.set_header("Connection", "close");  // the body is left unread
           return send(res, jsonReply(study::StudyApi::disabled().body, 404));
         }
-        const nlohmann::json body =
-            parseJsonBody(readJsonBody(req, res, reader, options.limits.max_body_bytes), "a JSON object");
+        const nlohmann::json body = parseJsonBody(
+            readBody(req, res, reader, options.limits.max_body_bytes, BodyKind::kJson),
+            "a JSON object");
         const study::ApiReply reply = call(*study, req, body);
         send(res, jsonReply(reply.body, reply.status));
       });

@@ -1,17 +1,18 @@
 // The request bodies of every API endpoint, as the server hands them to the
-// library (server/requests.h for /api/interpret and /api/export,
+// library (server/requests.h for /api/interpret, /api/trace and /api/export,
 // study::StudyApi for /api/study/...), with the query parameters they take.
 //
 // Input: one selector byte, a query line, then the body:
 //
 //   <selector> <query>\n<body>
 //
-// selector % 6: 0 POST /api/interpret?<query>   (fit=..&alternatives=..)
+// selector % 7: 0 POST /api/interpret?<query>   (fit=..&alternatives=..)
 //               1 POST /api/export?format=<query>
 //               2 POST /api/study/sessions
 //               3 POST /api/study/sessions/<new session>/events
 //               4 POST /api/study/sessions/<new session>/finish
 //               5 GET  /api/study/plan?participant=<query>
+//               6 POST /api/trace   (the body: a PNG, JPEG, SVG or sketch JSON file)
 //
 // Each either succeeds or answers a 4xx with {"error": "..."}: a 5xx or an
 // exception of another kind is a finding.
@@ -117,7 +118,7 @@ void studyBody(int selector, std::string_view body) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;
-  const int selector = data[0] % 6;
+  const int selector = data[0] % 7;
   const std::string_view rest = fuzz::asText(data + 1, size - 1);
   const std::size_t newline = rest.find('\n');
   const std::string_view query = rest.substr(0, newline);
@@ -137,9 +138,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       case 4:
         studyBody(selector, body);
         break;
-      default: {
+      case 5: {
         const study::ApiReply reply = studyApi().plan(query);
         expectAnswer(reply.status, reply.body);
+        break;
+      }
+      default: {
+        const server::Reply reply = server::traceReply(body, server::ServerLimits{});
+        fuzz::expect(reply.status == 200 && !json::parse(reply.body)["strokes"].empty(),
+                     "a trace answered without strokes");
       }
     }
   } catch (const server::HttpError& e) {

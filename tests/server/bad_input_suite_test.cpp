@@ -315,6 +315,30 @@ TEST_F(BadInputSuite, BadExportBodies) {
   });
 }
 
+// /api/trace takes a file of any type; the content decides what it is.
+TEST_F(BadInputSuite, BadTraceBodies) {
+  const std::string png_signature("\x89PNG\r\n\x1a\n", 8);
+  const std::string jpeg_start("\xff\xd8\xff\xe0\x00\x10JFIF\x00", 11);
+  std::string png_of_junk = png_signature;
+  png_of_junk.append(5000, '\x7f');
+  std::string huge_jpeg = jpeg_start;
+  huge_jpeg.append(std::size_t(9) << 20, '\0');
+  expectAllRefused({
+      {"an empty body", bodyRequest("POST", "/api/trace", "image/png", ""), 400, "empty"},
+      {"a GIF", bodyRequest("POST", "/api/trace", "image/gif", std::string("GIF89a\x01\x00\x01\x00", 10)), 400,
+       "not a sketch"},
+      {"plain text", bodyRequest("POST", "/api/trace", "text/plain", "a figure, running"), 400, "not a sketch"},
+      {"a PNG signature and nothing else", bodyRequest("POST", "/api/trace", "image/png", png_signature), 400,
+       "PNG"},
+      {"a PNG of junk", bodyRequest("POST", "/api/trace", "image/png", png_of_junk), 400, "PNG"},
+      {"a JPEG cut short", bodyRequest("POST", "/api/trace", "image/jpeg", jpeg_start), 400, "JPEG"},
+      {"an SVG without strokes", bodyRequest("POST", "/api/trace", "image/svg+xml", "<svg width='9' height='9'/>"),
+       400, "stroke"},
+      {"a sketch JSON of 10^4 strokes", postJson("/api/trace", gridSketch(10000, 1).dump()), 413, "2000"},
+      {"9 MiB of bytes", bodyRequest("POST", "/api/trace", "image/jpeg", huge_jpeg), 413, "scale the image down"},
+  });
+}
+
 TEST_F(BadInputSuite, BadStudyBodies) {
   const std::string id = studySession();
   expectAllRefused({

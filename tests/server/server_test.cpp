@@ -24,6 +24,7 @@
 #include "mannequin/export/pose_json.h"
 #include "mannequin/interpret/evaluation.h"
 #include "mannequin/interpret/interpreter.h"
+#include "mannequin/sketch/raster.h"
 #include "mannequin/sketch/sketch_json.h"
 #include "mannequin/synth/sample.h"
 #include "../support/canvas_json.h"
@@ -197,6 +198,54 @@ TEST_F(ServerTest, InterpretAnswersWhatTheLibraryAnswers) {
   EXPECT_EQ(withoutTiming(json::parse(r->body)), withoutTiming(library));
 }
 
+// A scan of a drawn figure, as a user opens it in the page: the file sent
+// as it is to /api/trace, its strokes on to /api/interpret.
+TEST_F(ServerTest, TraceReadsAScanIntoStrokesThatInterpretLikeTheDrawing) {
+  const auto client = clientFor(*server_);
+  double error_px = 0;
+  int joints_compared = 0;
+  for (std::uint64_t index = 0; index < 3; ++index) {
+    const synth::SyntheticSample sample = figure(index);
+    sketch::RasterOptions scan;
+    scan.size = 768;
+    scan.line_width = 3.0;
+    scan.antialias = sketch::Antialias::kExact;
+    sketch::SimilarityTransform to_scan;
+    const fs::path png = root_ / ("scan" + std::to_string(index) + ".png");
+    sketch::writeRasterPng(png, sketch::rasterizeSketch(sample.drawn.rendered.sketch, scan, &to_scan));
+    std::ifstream file(png, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+
+    const auto traced = client->Post("/api/trace", bytes, "image/png");
+    ASSERT_TRUE(traced);
+    ASSERT_EQ(traced->status, 200) << traced->body;
+    const json strokes = json::parse(traced->body);
+    EXPECT_EQ(strokes["width"], 768);  // the scan's own pixels
+    EXPECT_EQ(strokes["height"], 768);
+    ASSERT_FALSE(strokes["strokes"].empty());
+
+    const auto r = client->Post("/api/interpret", traced->body, "application/json");
+    ASSERT_TRUE(r);
+    ASSERT_EQ(r->status, 200) << r->body;
+    const json pose = json::parse(r->body);
+    for (int j = 0; j < body::kJointCount; ++j) {
+      const json& image = pose["joints"][std::string(body::jointName(j))]["image"];
+      const Eigen::Vector2d truth = to_scan.apply(sample.drawn.rendered.joints_image[j]);
+      error_px += (Eigen::Vector2d(image[0].get<double>(), image[1].get<double>()) - truth).norm();
+      ++joints_compared;
+    }
+  }
+  // Scans read about as well as the drawn strokes (model card: 14.2 against
+  // 14.0 px on 512 px sketches; the scan is 1.5 times larger).
+  EXPECT_LT(error_px / joints_compared, 60.0);
+  // A sketch JSON or SVG file comes back as its own strokes.
+  const sketch::Sketch drawn = figure(4).drawn.rendered.sketch;
+  const auto same = client->Post("/api/trace", canvasJson(drawn).dump(), "application/json");
+  ASSERT_TRUE(same);
+  ASSERT_EQ(same->status, 200) << same->body;
+  EXPECT_EQ(json::parse(same->body)["strokes"].size(), drawn.strokes.size());
+}
+
 TEST_F(ServerTest, InterpretOptionsFromTheQuery) {
   const std::string body = canvasJson(figure(3).drawn.rendered.sketch).dump();
   const auto client = clientFor(*server_);
@@ -309,6 +358,15 @@ TEST_F(ServerTest, BadInputAnswers4xxWithAMessageAndTheServerCarriesOn) {
        "body_pose"},
       {"export of a sketch", "POST", "/api/export?format=bvh", "application/json", gridSketch(1, 2).dump(), 400,
        "global_orient"},
+      {"trace of an empty body", "POST", "/api/trace", "image/png", "", 400, "empty"},
+      {"trace of a file that is no drawing", "POST", "/api/trace", "application/octet-stream", "GIF89a....", 400,
+       "PNG"},
+      {"trace of a damaged PNG", "POST", "/api/trace", "image/png",
+       std::string("\x89PNG\r\n\x1a\n", 8) + std::string(64, 'x'), 400, "PNG"},
+      {"trace of a damaged JPEG", "POST", "/api/trace", "image/jpeg", std::string("\xff\xd8\xff\xe0", 4) + "junk", 400,
+       "JPEG"},
+      {"trace of too many strokes", "POST", "/api/trace", "application/json", gridSketch(2001, 1).dump(), 413,
+       "2000 strokes"},
       {"GET on a POST route", "GET", "/api/interpret", "", "", 405, "use POST"},
       {"DELETE on health", "DELETE", "/api/health", "", "", 405, "GET"},
       {"PUT on export", "PUT", "/api/export", "application/json", good_pose, 405, "POST"},

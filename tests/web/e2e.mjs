@@ -523,6 +523,105 @@ async function main() {
     await page.click('[data-testid="btn-reference-remove"]');
     check(await page.isHidden('[data-testid="reference-image"]'), 'the reference image can be removed');
 
+    // -- a drawing on paper: a "scan" of the sketch (the paper's black lines
+    // alone) opened through Open, then a large "photo" of it dropped on the sketch --
+    const drawnReading = await hook(page, () => {
+      const r = window.__mannequin.reading();
+      return r && Object.values(r.joints).map(([x, y]) => window.__mannequin.sketchToClient(x, y));
+    });
+    const sessionStrokes = await hook(page, () => window.__mannequin.strokeCount());
+    await page.uncheck('[data-testid="toggle-reading"]');
+    const paperRect = await page.$eval('[data-testid="paper"]', (el) => el.getBoundingClientRect().toJSON());
+    const scanFile = path.join(artifacts, 'scan-of-the-sketch.png');
+    await page.screenshot({ path: scanFile, clip: paperRect });
+    await page.check('[data-testid="toggle-reading"]');
+    const tracedBodies = [];
+    await page.route('**/api/trace', async (route) => {
+      const request = route.request();
+      tracedBodies.push({ bytes: request.postDataBuffer()?.length ?? 0, type: request.headers()['content-type'] });
+      await route.continue();
+    });
+    const readBefore = await hook(page, () => window.__mannequin.interpretCount);
+    await page.setInputFiles('[data-testid="input-session"]', scanFile);
+    await waitFor(
+      page,
+      (n) => window.__mannequin.interpretCount > n && window.__mannequin.reading() !== null,
+      readBefore,
+      20_000,
+      'an opened scan is traced and read',
+    );
+    const scanStrokes = await hook(page, () => window.__mannequin.strokeCount());
+    const scanReading = await hook(page, () =>
+      Object.values(window.__mannequin.reading().joints).map(([x, y]) => window.__mannequin.sketchToClient(x, y)),
+    );
+    check(
+      tracedBodies.length === 1 && tracedBodies[0].type === 'image/png' && scanStrokes >= 6,
+      'Open sends a scan to the server as it is and draws its traced strokes',
+      `${scanStrokes} strokes from ${JSON.stringify(tracedBodies)}`,
+    );
+    // The same drawing, so about the same joints where they are on screen.
+    const jointShift =
+      scanReading.reduce((sum, p, i) => sum + dist(p, drawnReading[i]), 0) / Math.max(1, scanReading.length);
+    check(
+      drawnReading && scanReading.length === drawnReading.length && jointShift < 0.06 * paperRect.height,
+      'the scan reads as the drawn sketch did',
+      `joints ${jointShift.toFixed(1)} px apart on a ${paperRect.height.toFixed(0)} px paper`,
+    );
+    check(
+      await page.isVisible('[data-testid="reference-image"]'),
+      'the scan stays under its traced strokes as the reference image',
+    );
+    await page.screenshot({ path: path.join(artifacts, '08-opened-scan.png') });
+    await page.click('[data-testid="btn-undo"]');
+    check(
+      (await hook(page, () => window.__mannequin.strokeCount())) === sessionStrokes,
+      'undo brings back the sketch the drawing replaced',
+    );
+    // A phone photo over the server's 8 MB limit: paper grain at 3000 px
+    // wide makes the PNG large; the page sends a smaller JPEG instead.
+    const photoBytes = await page.evaluate(async (scanUrl) => {
+      const scan = await createImageBitmap(await (await fetch(scanUrl)).blob());
+      const canvas = new OffscreenCanvas(3000, Math.round((3000 * scan.height) / scan.width));
+      const ctx = canvas.getContext('2d');
+      ctx.drawImage(scan, 0, 0, canvas.width, canvas.height);
+      const image = ctx.getImageData(0, 0, canvas.width, canvas.height);
+      let seed = 7;
+      for (let i = 0; i < image.data.length; i += 4) {
+        seed = (seed * 1103515245 + 12345) & 0x7fffffff;
+        const grain = (seed % 41) - 20;
+        for (let c = 0; c < 3; c++) image.data[i + c] = Math.max(0, Math.min(255, image.data[i + c] + grain));
+      }
+      ctx.putImageData(image, 0, 0);
+      const photo = await canvas.convertToBlob({ type: 'image/png' });
+      const transfer = new DataTransfer();
+      transfer.items.add(new File([photo], 'photo.png', { type: 'image/png' }));
+      document
+        .querySelector('[data-testid="sketch-area"]')
+        .dispatchEvent(new DragEvent('drop', { dataTransfer: transfer, bubbles: true, cancelable: true }));
+      return photo.size;
+    }, 'data:image/png;base64,' + readFileSync(scanFile).toString('base64'));
+    await waitFor(
+      page,
+      (n) => window.__mannequin.interpretCount > n + 1 && window.__mannequin.reading() !== null,
+      readBefore,
+      30_000,
+      'a photo dropped on the sketch is traced and read',
+    );
+    const sent = tracedBodies[1] ?? { bytes: 0, type: 'none' };
+    check(
+      photoBytes > 8 << 20 && sent.type === 'image/jpeg' && sent.bytes > 0 && sent.bytes <= 8 << 20,
+      'a photo over the limit is sent as a smaller JPEG',
+      `${(photoBytes / 2 ** 20).toFixed(1)} MB PNG sent as ${(sent.bytes / 2 ** 20).toFixed(2)} MB ${sent.type}`,
+    );
+    check(
+      (await hook(page, () => window.__mannequin.strokeCount())) >= 6,
+      'the dropped photo is traced into strokes',
+      `${await hook(page, () => window.__mannequin.strokeCount())} strokes`,
+    );
+    await page.unroute('**/api/trace');
+    await page.click('[data-testid="btn-undo"]');
+    await page.click('[data-testid="btn-reference-remove"]');
+
     // -- help --
     await page.keyboard.press('?');
     check(await page.isVisible('[data-testid="help-panel"]'), '? opens the help panel');

@@ -1,5 +1,6 @@
 // The client of the mannequin server's HTTP API (same origin as the page):
 //   POST /api/interpret   sketch JSON -> pose JSON (camera frame) + reading
+//   POST /api/trace       a drawing file (PNG/JPEG scan or photo, SVG, sketch JSON) -> sketch JSON
 //   POST /api/export?format=glb|bvh|json   pose JSON -> file
 //   GET  /api/health
 // A network failure (server stopped, connection refused) is a
@@ -46,6 +47,7 @@ export interface HealthResponse {
   status?: string;
   model?: unknown;
   version?: unknown;
+  limits?: { max_body_bytes?: unknown };
   [key: string]: unknown;
 }
 
@@ -117,6 +119,17 @@ export class ApiClient {
       signal,
     });
     return (await response.json()) as InterpretResponse;
+  }
+
+  /** The strokes of a drawing file, in its own pixels (y down); images are traced by the server. */
+  async trace(file: Blob, signal?: AbortSignal): Promise<SketchJson> {
+    const response = await apiRequest(`${this.base}/api/trace`, {
+      method: "POST",
+      headers: { "Content-Type": file.type || "application/octet-stream" },
+      body: file,
+      signal,
+    });
+    return (await response.json()) as SketchJson;
   }
 
   async exportPose(pose: object, format: ExportFormat, signal?: AbortSignal): Promise<Blob> {

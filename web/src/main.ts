@@ -5,11 +5,13 @@ import { ApiClient, ApiError, isAbort, ServerUnreachable, type ExportFormat, typ
 import { DEFAULT_PINS, DEFAULT_SHAPE, HANDLES, PARTS, jointLabel, shapeDifference, type ShapeJson } from "./body";
 import { PoseModel, type DragState } from "./kinematics";
 import {
+  isSessionJson,
   poseFromJson,
   poseToJson,
   readingFromResponse,
   sessionFromJson,
   sessionToJson,
+  sketchOnPaper,
   sketchToJson,
   sketchToSvg,
   type SessionData,
@@ -26,7 +28,7 @@ import {
   type Stroke,
   type Vec3,
 } from "./state";
-import { byTestId, download, readFile, toast, typingInto } from "./ui";
+import { byTestId, download, readFile, shrinkImage, toast, typingInto } from "./ui";
 import { Viewer, type ViewName, type ViewerPose } from "./viewer";
 
 const STORAGE_KEY = "mannequin.session.v1";
@@ -82,6 +84,8 @@ class App {
   private showReading = true;
   private wholeBody = false;
   private online = true;
+  /** the server's request limit (/api/health): a larger photo is shrunk before it is sent */
+  private maxUploadBytes = 8 << 20;
   private meshShape: ShapeJson | null = null;
   private meshLoading: Promise<void> | null = null;
   private meshFailed: ShapeJson | null = null;
@@ -757,6 +761,8 @@ class App {
     try {
       const health = await this.api.health(AbortSignal.timeout(5000));
       if (typeof health.model === "string") this.serverModel = health.model;
+      const limit = Number(health.limits?.max_body_bytes);
+      if (Number.isFinite(limit) && limit > 0) this.maxUploadBytes = limit;
     } catch (error) {
       // Refused or dropped connections mean the server is gone; a slow
       // answer (a timeout) only that it is busy.
@@ -828,10 +834,24 @@ class App {
     download(new Blob([JSON.stringify(json, null, 1)], { type: "application/json" }), "mannequin-session.json");
   }
 
-  private async loadSession(file: File): Promise<void> {
+  /** A file from Open or dropped on the sketch: a saved session, else a drawing to read. */
+  private async openFile(file: File): Promise<void> {
     if (this.locks.study) return;
+    if (/\.json$/i.test(file.name) || file.type === "application/json") {
+      let json: unknown = null;
+      try {
+        json = JSON.parse(await readFile(file, "text"));
+      } catch {
+        // not JSON: the server says what is wrong with it
+      }
+      if (isSessionJson(json)) return this.loadSession(file, json);
+    }
+    await this.openDrawing(file);
+  }
+
+  private loadSession(file: File, json: unknown): void {
     try {
-      const data = sessionFromJson(JSON.parse(await readFile(file, "text")), () => this.nextStrokeId++);
+      const data = sessionFromJson(json, () => this.nextStrokeId++);
       this.cancelInterpret();
       this.history.push({
         label: "open",
@@ -851,6 +871,40 @@ class App {
       toast(`Opened ${file.name}`);
     } catch (error) {
       toast(`${file.name} could not be opened: ${(error as Error).message}`, "error", 6000);
+    }
+  }
+
+  /**
+   * A drawing file (a scan or photo of a pen sketch, an SVG, a sketch JSON)
+   * read into strokes by the server, then interpreted like drawn strokes. An
+   * image stays under the strokes as the reference, to check the tracing
+   * against. Undo brings back the sketch it replaced.
+   */
+  private async openDrawing(file: File): Promise<void> {
+    const isImage = file.type === "image/png" || file.type === "image/jpeg";
+    this.setStatus(`Reading ${file.name}…`, "busy");
+    try {
+      const body = file.size > this.maxUploadBytes && isImage ? await shrinkImage(file, this.maxUploadBytes) : file;
+      const drawing = await this.api.trace(body);
+      const sketch = sketchOnPaper(drawing, this.sketch.areaSize(), () => this.nextStrokeId++);
+      const reference = isImage ? await readFile(file, "dataURL") : null;
+      this.cancelInterpret();
+      this.history.push({
+        label: "open drawing",
+        sketch,
+        reading: null,
+        alternatives: [],
+        alternativeIndex: 0,
+        needsReading: true,
+      });
+      if (reference) this.setReference({ image: reference, opacity: 0.4 });
+      this.select(null);
+      this.show();
+      this.scheduleInterpret(0);
+      toast(`Opened ${file.name}: ${sketch.strokes.length} strokes`);
+    } catch (error) {
+      this.setIdleStatus();
+      toast(`${file.name} could not be read: ${(error as Error).message}`, "error", 6000);
     }
   }
 
@@ -1005,7 +1059,20 @@ class App {
     sessionInput.addEventListener("change", () => {
       const file = sessionInput.files?.[0];
       sessionInput.value = "";
-      if (file) void this.loadSession(file);
+      if (file) void this.openFile(file);
+    });
+    // a session or a drawing dropped on the sketch opens as Open does
+    const area = byTestId("sketch-area");
+    area.addEventListener("dragover", (e) => {
+      if (!e.dataTransfer?.types.includes("Files") || this.locks.study) return;
+      e.preventDefault();
+      e.dataTransfer.dropEffect = "copy";
+    });
+    area.addEventListener("drop", (e) => {
+      const file = e.dataTransfer?.files[0];
+      if (!file) return;
+      e.preventDefault();
+      void this.openFile(file);
     });
 
     // reference image

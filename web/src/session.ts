@@ -138,6 +138,41 @@ export function sessionToJson(data: SessionData, jointPositions?: Float64Array):
 }
 
 /** Reads a session file; throws an Error that says what is wrong. */
+/** Is this parsed JSON a saved session (and not, say, a sketch JSON file to read). */
+export function isSessionJson(json: unknown): boolean {
+  return !!json && typeof json === "object" && (json as Record<string, unknown>).format === SESSION_FORMAT;
+}
+
+/**
+ * A drawing read by /api/trace (its own pixels, y down) on a new paper the
+ * size of `area` at most, its aspect kept: the strokes are scaled with it,
+ * so the pen draws on at its usual width.
+ */
+export function sketchOnPaper(
+  drawing: SketchJson,
+  area: { width: number; height: number },
+  nextStrokeId: () => number,
+): Sketch {
+  if (!(drawing.width > 0 && drawing.height > 0) || !Array.isArray(drawing.strokes)) {
+    throw new Error("the server's answer is not a sketch");
+  }
+  const scale = Math.min(area.width / drawing.width, area.height / drawing.height);
+  const strokes: Stroke[] = drawing.strokes.map((s) => {
+    const stroke: Stroke = {
+      id: nextStrokeId(),
+      points: s.points.map(([x, y]) => [x * scale, y * scale] as Vec2),
+    };
+    if (s.pressure?.length === s.points.length) stroke.pressure = s.pressure;
+    if (s.t?.length === s.points.length) stroke.t = s.t;
+    return stroke;
+  });
+  return {
+    width: Math.max(1, Math.round(drawing.width * scale)),
+    height: Math.max(1, Math.round(drawing.height * scale)),
+    strokes,
+  };
+}
+
 export function sessionFromJson(json: unknown, nextStrokeId: () => number): SessionData {
   const j = json as Record<string, unknown>;
   if (!j || typeof j !== "object" || j.format !== SESSION_FORMAT) {

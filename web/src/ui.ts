@@ -53,3 +53,33 @@ export function typingInto(target: EventTarget | null): boolean {
   }
   return false;
 }
+
+/**
+ * A photo too large to send, as a JPEG of at most `maxBytes`: drawn upright
+ * (by its EXIF orientation) at most 2400 px on its longer side, smaller if
+ * need be. Tracing works at 1600 px, so nothing it reads is lost.
+ */
+export async function shrinkImage(file: Blob, maxBytes: number): Promise<Blob> {
+  const bitmap = await createImageBitmap(file, { imageOrientation: "from-image" });
+  try {
+    let scale = Math.min(1, 2400 / Math.max(bitmap.width, bitmap.height));
+    for (;;) {
+      const width = Math.max(1, Math.round(bitmap.width * scale));
+      const height = Math.max(1, Math.round(bitmap.height * scale));
+      const canvas = new OffscreenCanvas(width, height);
+      const ctx = canvas.getContext("2d");
+      if (!ctx) throw new Error("the browser gave no 2D canvas");
+      ctx.fillStyle = "#fff"; // a transparent PNG's background is paper, not black
+      ctx.fillRect(0, 0, width, height);
+      ctx.drawImage(bitmap, 0, 0, width, height);
+      const jpeg = await canvas.convertToBlob({ type: "image/jpeg", quality: 0.9 });
+      if (jpeg.size <= maxBytes) return jpeg;
+      if (Math.max(width, height) < 800) {
+        throw new Error(`the image is too large to send (the server takes ${Math.round(maxBytes / 1024)} KB)`);
+      }
+      scale *= 0.7;
+    }
+  } finally {
+    bitmap.close();
+  }
+}
