@@ -533,6 +533,7 @@ async function main() {
     await page.uncheck('[data-testid="toggle-reading"]');
     const paperRect = await page.$eval('[data-testid="paper"]', (el) => el.getBoundingClientRect().toJSON());
     const scanFile = path.join(artifacts, 'scan-of-the-sketch.png');
+    await page.$eval('[data-testid="toast"]', (el) => (el.hidden = true)); // over the paper's corner
     await page.screenshot({ path: scanFile, clip: paperRect });
     await page.check('[data-testid="toggle-reading"]');
     const tracedBodies = [];

@@ -881,7 +881,7 @@ class App {
    * against. Undo brings back the sketch it replaced.
    */
   private async openDrawing(file: File): Promise<void> {
-    const isImage = file.type === "image/png" || file.type === "image/jpeg";
+    const isImage = ["image/png", "image/jpeg"].includes(file.type) || /\.(png|jpe?g)$/i.test(file.name);
     this.setStatus(`Reading ${file.name}…`, "busy");
     try {
       const body = file.size > this.maxUploadBytes && isImage ? await shrinkImage(file, this.maxUploadBytes) : file;

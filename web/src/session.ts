@@ -137,7 +137,6 @@ export function sessionToJson(data: SessionData, jointPositions?: Float64Array):
   };
 }
 
-/** Reads a session file; throws an Error that says what is wrong. */
 /** Is this parsed JSON a saved session (and not, say, a sketch JSON file to read). */
 export function isSessionJson(json: unknown): boolean {
   return !!json && typeof json === "object" && (json as Record<string, unknown>).format === SESSION_FORMAT;
@@ -173,6 +172,7 @@ export function sketchOnPaper(
   };
 }
 
+/** Reads a session file; throws an Error that says what is wrong. */
 export function sessionFromJson(json: unknown, nextStrokeId: () => number): SessionData {
   const j = json as Record<string, unknown>;
   if (!j || typeof j !== "object" || j.format !== SESSION_FORMAT) {
