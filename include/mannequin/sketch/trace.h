@@ -7,9 +7,11 @@
 //   1. decode: PNG through Cairo (RGB, RGBA with transparent = paper, grey,
 //      palette), JPEG through libjpeg-turbo (RGB or grey; turned upright by
 //      its EXIF orientation, read with libexif); an image whose longer side
-//      exceeds max_working_size is area-downscaled to that size first, so a
-//      12-megapixel photo costs about as much as a 1600 px scan;
-//      coordinates are mapped back at the end;
+//      exceeds max_working_size is area-downscaled to that size first, so
+//      tracing costs the same for any size; decoding does not (a 4000 x 3000
+//      JPEG about 0.23 s, shrunk inside the decoder, the same page as PNG
+//      about 0.56 s; docs/benchmarks.md); coordinates are mapped back at the
+//      end;
 //   2. luminance L = 0.2126 R + 0.7152 G + 0.0722 B (sRGB-encoded, 0 black
 //      .. 1 white);
 //   3. binarise (ThresholdMode): by default the paper's brightness B(x) is
