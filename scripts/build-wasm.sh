@@ -38,6 +38,13 @@ fi
 # the Debian-packaged node modules on its path.
 export NODE_PATH="${NODE_PATH:-/usr/share/nodejs}"
 
+# Through ccache, as the CMake build is (CCACHE_DISABLE=1 turns it off):
+# emcc runs its clang under the wrapper, so a fresh clone recompiles from
+# the cache (about 90 s to 20 s, the link being the rest).
+if command -v ccache > /dev/null && [ -z "${EM_COMPILER_WRAPPER:-}" ]; then
+  export EM_COMPILER_WRAPPER=ccache
+fi
+
 cxxflags=(-std=c++20 -O3 -DNDEBUG -Iinclude -isystem /usr/include/eigen3 -Wall -Wextra)
 # Flags of the link; a change to them must relink.
 ldflags=(
