@@ -2,7 +2,9 @@
 #include <cstdio>
 
 #include "command.h"
+#include "mannequin/body/skeleton.h"
 #include "mannequin/core/error.h"
+#include "mannequin/eval/metrics.h"
 #include "mannequin/export/pose_json.h"
 #include "mannequin/interpret/evaluation.h"
 #include "mannequin/interpret/training.h"
@@ -70,7 +72,20 @@ class EvalCommand : public Command {
     std::printf("with the true 2D put in (depth error left):  %.4f m\n", e.true_2d_pa_mpjpe_limbs);
     std::printf("depth signs right on foreshortened limbs:  %.1f%% of %d\n", 100 * e.depth_sign_accuracy,
                 e.depth_sign_segments);
-    std::printf("median interpretation time: %.1f ms\n", e.median_ms);
+    std::printf("median interpretation time: %.1f ms\n\n", e.median_ms);
+    std::printf("| view | sketches | PA-MPJPE 12 limbs (m) | Joint2D (px) | depth signs right |\n");
+    std::printf("|---|---|---|---|---|\n");
+    for (const interpret::ViewGroupError& g : e.by_view) {
+      if (g.count == 0) continue;
+      std::printf("| %s | %d | %.4f | %.2f | %.1f%% of %d |\n", g.view.c_str(), g.count, g.pa_mpjpe_limbs,
+                  g.joint2d_px, 100 * g.depth_sign_accuracy, g.depth_sign_segments);
+    }
+    std::printf("\nPA-MPJPE by limb joint (m):");
+    for (std::size_t k = 0; k < e.limb_joint_errors.size(); ++k) {
+      std::printf("%s %s %.4f", k ? "," : "", std::string(body::jointName(eval::limbJoints()[k])).c_str(),
+                  e.limb_joint_errors[k]);
+    }
+    std::printf("\n");
     if (!json_.empty()) exporter::writeTextFile(json_, e.toJson().dump(2) + "\n");
     if (!sheet_.empty()) {
       interpret::writeEvalSheet(sheet_, model_, split, sheet_count_);

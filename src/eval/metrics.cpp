@@ -80,7 +80,8 @@ PoseErrors poseErrors(const body::Pose& predicted, const body::BodyShape& predic
   e.mpjpe = meanDistance(rigid.apply(jp), jt);
   e.pa_mpjpe = meanDistance(similarityAlignment(jp, jt).apply(jp), jt);
   const Eigen::MatrixX3d lp = selectJoints(fp.position, limbJoints()), lt = selectJoints(ft.position, limbJoints());
-  e.pa_mpjpe_limbs = meanDistance(similarityAlignment(lp, lt).apply(lp), lt);
+  e.limb_joint_distances = (similarityAlignment(lp, lt).apply(lp) - lt).rowwise().norm();
+  e.pa_mpjpe_limbs = e.limb_joint_distances.mean();
   const body::PrimitiveBody bp = body::buildPrimitiveBody(predicted_shape), bt = body::buildPrimitiveBody(truth_shape);
   const body::MeshOptions coarse{12, 8};
   const body::Mesh mp = body::posedMesh(bp, sp, predicted, coarse), mt = body::posedMesh(bt, st, truth, coarse);

@@ -58,10 +58,47 @@ nlohmann::json EvalResult::toJson() const {
           {"true_2d_pa_mpjpe_limbs_m", true_2d_pa_mpjpe_limbs},
           {"depth_sign_accuracy", depth_sign_accuracy},
           {"depth_sign_segments", depth_sign_segments},
-          {"median_ms", median_ms}};
+          {"median_ms", median_ms},
+          {"by_view", [&] {
+             nlohmann::json groups = nlohmann::json::array();
+             for (const ViewGroupError& g : by_view) {
+               groups.push_back({{"view", g.view},
+                                 {"count", g.count},
+                                 {"pa_mpjpe_limbs_m", g.pa_mpjpe_limbs},
+                                 {"joint2d_px", g.joint2d_px},
+                                 {"depth_sign_accuracy", g.depth_sign_accuracy},
+                                 {"depth_sign_segments", g.depth_sign_segments}});
+             }
+             return groups;
+           }()},
+          {"limb_joints_m", [&] {
+             nlohmann::json joints = nlohmann::json::object();
+             for (std::size_t k = 0; k < limb_joint_errors.size(); ++k) {
+               joints[std::string(body::jointName(eval::limbJoints()[k]))] = limb_joint_errors[k];
+             }
+             return joints;
+           }()}};
 }
 
 namespace {
+
+const char* const kViewGroups[] = {"front", "three-quarter", "side", "back", "from above"};
+constexpr int kViewGroupCount = sizeof kViewGroups / sizeof kViewGroups[0];
+
+// Where the camera stood: "from above" past 20 degrees of elevation, else by
+// how far the figure is turned from facing the viewer (0 to 180 degrees:
+// front under 25, three-quarter to 65, side to 115, back beyond). The
+// facing is read from the true camera-frame joints (hips and shoulders),
+// so it holds for figures that lie, lean or twist as well.
+int viewGroupOf(const synth::SyntheticSample& s) {
+  if (s.camera.elevation_deg > 20) return 4;
+  const body::JointPositions& j = s.drawn.rendered.joints_camera;
+  const Eigen::Vector3d lateral =
+      (j[body::kLeftHip] - j[body::kRightHip]) + (j[body::kLeftShoulder] - j[body::kRightShoulder]);
+  const Eigen::Vector3d forward = lateral.cross(j[body::kNeck] - j[body::kPelvis]);
+  const double turned = std::abs(std::atan2(forward.x(), forward.z())) * 180 / M_PI;
+  return turned < 25 ? 0 : turned < 65 ? 1 : turned < 115 ? 2 : 3;
+}
 
 // A clean scan of the sketch, traced back into strokes: its visible lines
 // drawn black on white (768 px, 3 px pen) and read as `infer` reads a PNG.
@@ -83,6 +120,10 @@ EvalResult evaluateModel(const std::string& model_path, const synth::SynthOption
   EvalResult e;
   std::vector<double> times;
   int signs_right = 0;
+  std::vector<int> group_signs_right(kViewGroupCount, 0);
+  e.by_view.resize(kViewGroupCount);
+  for (int g = 0; g < kViewGroupCount; ++g) e.by_view[g].view = kViewGroups[g];
+  e.limb_joint_errors.assign(eval::limbJoints().size(), 0.0);
   for (int i = 0; i < count; ++i) {
     const synth::SyntheticSample s = generator.generate(std::uint64_t(i));
     if (s.drawn.rendered.sketch.strokes.empty()) continue;
@@ -103,6 +144,9 @@ EvalResult evaluateModel(const std::string& model_path, const synth::SynthOption
     e.mpvpe += err.mpvpe;
     e.pa_mpjpe += err.pa_mpjpe;
     e.pa_mpjpe_limbs += err.pa_mpjpe_limbs;
+    for (Eigen::Index k = 0; k < err.limb_joint_distances.size(); ++k) {
+      e.limb_joint_errors[k] += err.limb_joint_distances[k];
+    }
     e.lifted_pa_mpjpe_limbs += eval::poseErrors(r.lifted, r.shape, s.camera_pose, s.body.shape, 0).pa_mpjpe_limbs;
     double best = err.pa_mpjpe_limbs;
     for (const Alternative& a : r.alternatives) {
@@ -115,6 +159,11 @@ EvalResult evaluateModel(const std::string& model_path, const synth::SynthOption
       px += (to_input.applyInverse(r.detected[j]) - s.drawn.rendered.joints_image[j]).norm();
     }
     e.joint2d_px += px / body::kJointCount * (512.0 / split.canvas);
+    const int view = viewGroupOf(s);
+    ViewGroupError& group = e.by_view[view];
+    ++group.count;
+    group.pa_mpjpe_limbs += err.pa_mpjpe_limbs;
+    group.joint2d_px += px / body::kJointCount * (512.0 / split.canvas);
     // PA-MPJPE on the limbs of camera-frame joints against the truth.
     const body::JointPositions& truth = s.drawn.rendered.joints_camera;
     const Eigen::MatrixX3d tp = eval::selectJoints(truth, eval::limbJoints());
@@ -128,6 +177,7 @@ EvalResult evaluateModel(const std::string& model_path, const synth::SynthOption
     e.flat_pa_mpjpe_limbs += limbError(flat);
     const body::JointPositions fitted =
         body::forwardKinematics(body::Skeleton::fromShape(r.shape), r.pose).position;
+
     body::JointPositions with_true_depth = fitted, with_true_2d = truth;
     for (int j = 0; j < body::kJointCount; ++j) {
       with_true_depth[j].z() = truth[j].z() - truth[body::kPelvis].z() + fitted[body::kPelvis].z();
@@ -142,6 +192,8 @@ EvalResult evaluateModel(const std::string& model_path, const synth::SynthOption
       if (std::abs(t.z()) < 0.3 * t.norm()) continue;
       const double f = fitted[j].z() - fitted[body::jointParent(j)].z();
       signs_right += (f > 0) == (t.z() > 0);
+      group_signs_right[view] += (f > 0) == (t.z() > 0);
+      ++group.depth_sign_segments;
       ++e.depth_sign_segments;
     }
     ++e.count;
@@ -153,6 +205,17 @@ EvalResult evaluateModel(const std::string& model_path, const synth::SynthOption
       *v /= e.count;
     }
     e.depth_sign_accuracy = e.depth_sign_segments > 0 ? double(signs_right) / e.depth_sign_segments : 0.0;
+    for (double& v : e.limb_joint_errors) v /= e.count;
+    for (int g = 0; g < kViewGroupCount; ++g) {
+      ViewGroupError& group = e.by_view[g];
+      if (group.count > 0) {
+        group.pa_mpjpe_limbs /= group.count;
+        group.joint2d_px /= group.count;
+      }
+      if (group.depth_sign_segments > 0) {
+        group.depth_sign_accuracy = double(group_signs_right[g]) / group.depth_sign_segments;
+      }
+    }
     std::nth_element(times.begin(), times.begin() + times.size() / 2, times.end());
     e.median_ms = times[times.size() / 2];
   }

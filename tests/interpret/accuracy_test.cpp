@@ -42,6 +42,36 @@ TEST(ShippedModel, MeetsItsThresholdsOnTheHeldOutStyleSplit) {
   EXPECT_LT(e.chamfer, kMaxChamfer);
   EXPECT_GT(e.depth_sign_segments, 300);
   EXPECT_GT(e.depth_sign_accuracy, kMinDepthSignAccuracy);
+
+  // Where the error is adds up to the whole: the view groups hold every
+  // sketch and their weighted means are the split's; the limb joints'
+  // errors average to the limbs' PA-MPJPE.
+  ASSERT_EQ(e.by_view.size(), 5u);
+  int sketches = 0, segments = 0;
+  double limbs = 0, px = 0;
+  for (const ViewGroupError& g : e.by_view) {
+    sketches += g.count;
+    segments += g.depth_sign_segments;
+    limbs += g.count * g.pa_mpjpe_limbs;
+    px += g.count * g.joint2d_px;
+  }
+  EXPECT_EQ(sketches, e.count);
+  EXPECT_EQ(segments, e.depth_sign_segments);
+  EXPECT_NEAR(limbs / e.count, e.pa_mpjpe_limbs, 1e-9);
+  EXPECT_NEAR(px / e.count, e.joint2d_px, 1e-9);
+  // The split's front views (60% of its cameras, some of them high enough
+  // to count as from above) are the largest group; four groups have
+  // sketches (back views are rare: about 1%).
+  int groups = 0;
+  for (const ViewGroupError& g : e.by_view) {
+    EXPECT_LE(g.count, e.by_view[0].count) << g.view;
+    groups += g.count > 0;
+  }
+  EXPECT_GE(groups, 4);
+  ASSERT_EQ(e.limb_joint_errors.size(), 12u);
+  double mean = 0;
+  for (double v : e.limb_joint_errors) mean += v / 12;
+  EXPECT_NEAR(mean, e.pa_mpjpe_limbs, 1e-9);
 }
 
 // The budget for the shipped weights.

@@ -41,6 +41,9 @@ struct PoseErrors {
   double mpjpe = 0;          // metres, after rigid alignment on all 24 joints
   double pa_mpjpe = 0;       // metres, after similarity alignment on all 24 joints
   double pa_mpjpe_limbs = 0; // metres, similarity alignment on the 12 limb joints
+  // The 12 limb joints' distances after that alignment, metres, in
+  // limbJoints() order (their mean is pa_mpjpe_limbs).
+  Eigen::VectorXd limb_joint_distances;
   double mpvpe = 0;          // metres, mesh vertices after the joints' rigid alignment
   double chamfer = 0;        // metres, surface samples after the joints' rigid alignment
 };

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -18,6 +19,17 @@ namespace mannequin::interpret {
 
 // The held-out style (docs/model-card.md); `seed` picks the split.
 synth::SynthOptions heldOutStyle(std::uint64_t seed = 900001);
+
+// One group of the split's sketches by where the camera stood relative to
+// the figure (ViewGroupOf in evaluation.cpp): its share of the error.
+struct ViewGroupError {
+  std::string view;           // "front", "three-quarter", "side", "back", "from above"
+  int count = 0;              // sketches in the group
+  double pa_mpjpe_limbs = 0;  // metres, mean over the group
+  double joint2d_px = 0;      // pixels of a 512-pixel canvas
+  double depth_sign_accuracy = 0;
+  int depth_sign_segments = 0;
+};
 
 struct EvalResult {
   int count = 0;
@@ -39,6 +51,12 @@ struct EvalResult {
   double depth_sign_accuracy = 0;
   int depth_sign_segments = 0;
   double median_ms = 0;              // interpretation time per sketch
+  // Where the limbs' error is: by view (every group, empty ones too, in the
+  // order above; the counts add up to `count`), and per limb joint (metres,
+  // eval::limbJoints() order, after the same alignment as pa_mpjpe_limbs;
+  // their mean is pa_mpjpe_limbs).
+  std::vector<ViewGroupError> by_view;
+  std::vector<double> limb_joint_errors;
   nlohmann::json toJson() const;
 };
 
