@@ -564,7 +564,7 @@ async function main() {
     const jointShift =
       scanReading.reduce((sum, p, i) => sum + dist(p, drawnReading[i]), 0) / Math.max(1, scanReading.length);
     check(
-      drawnReading && scanReading.length === drawnReading.length && jointShift < 0.06 * paperRect.height,
+      drawnReading && scanReading.length === drawnReading.length && jointShift < 0.03 * paperRect.height,
       'the scan reads as the drawn sketch did',
       `joints ${jointShift.toFixed(1)} px apart on a ${paperRect.height.toFixed(0)} px paper`,
     );
