@@ -21,7 +21,7 @@ namespace mannequin::interpret {
 synth::SynthOptions heldOutStyle(std::uint64_t seed = 900001);
 
 // One group of the split's sketches by where the camera stood relative to
-// the figure (ViewGroupOf in evaluation.cpp): its share of the error.
+// the figure (viewGroupOf in evaluation.cpp): its share of the error.
 struct ViewGroupError {
   std::string view;           // "front", "three-quarter", "side", "back", "from above"
   int count = 0;              // sketches in the group
