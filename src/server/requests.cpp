@@ -41,7 +41,7 @@ void checkSketchLimits(const json& j, const ServerLimits& limits) {
   if (strokes == j.end() || !strokes->is_array()) return;
   if (strokes->size() > static_cast<std::size_t>(limits.max_strokes)) {
     throw HttpError(413, "the sketch has " + std::to_string(strokes->size()) + " strokes; at most " +
-                             std::to_string(limits.max_strokes) + " are accepted (merge or drop some)");
+                             std::to_string(limits.max_strokes) + " strokes are accepted (merge or drop some)");
   }
   std::size_t points = 0;
   for (const json& stroke : *strokes) {
@@ -147,17 +147,9 @@ Reply traceReply(std::string_view body, const ServerLimits& limits) {
         400, "the drawing has no strokes; open a drawing of a figure, or draw one on the page");
   }
   // The same limits as /api/interpret, which the page sends the strokes to next.
-  std::size_t points = 0;
-  for (const sketch::Stroke& stroke : sketch.strokes) points += stroke.points.size();
-  if (sketch.strokes.size() > static_cast<std::size_t>(limits.max_strokes) ||
-      points > static_cast<std::size_t>(limits.max_points)) {
-    throw HttpError(413, "the drawing reads as " + std::to_string(sketch.strokes.size()) +
-                             " strokes of " + std::to_string(points) + " points; at most " +
-                             std::to_string(limits.max_strokes) + " strokes and " +
-                             std::to_string(limits.max_points) +
-                             " points are accepted (is it a line drawing of one figure?)");
-  }
-  return jsonReply(sketch::sketchToJson(sketch));
+  const json strokes = sketch::sketchToJson(sketch);
+  checkSketchLimits(strokes, limits);
+  return jsonReply(strokes);
 }
 
 Reply exportReply(std::string_view format, std::string_view body) {
