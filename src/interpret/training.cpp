@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <cstdio>
 #include <deque>
@@ -292,6 +293,92 @@ void atomicSave(const T& object, const fs::path& path) {
   fs::rename(tmp, path);
 }
 
+// The floating-point tensors of a network that an average covers: every
+// parameter, then the batch-norm running statistics (their step counts are
+// integers and are taken from the trained network as they are).
+std::vector<torch::Tensor> floatingTensors(InterpreterNet& net) {
+  std::vector<torch::Tensor> tensors = net->parameters();
+  for (const torch::Tensor& b : net->buffers()) {
+    if (b.is_floating_point()) tensors.push_back(b);
+  }
+  return tensors;
+}
+
+// Exponential moving averages of the weights, one per decay (TrainConfig::
+// ema_decays). They start at the network's weights, are held in float32
+// beside it, and are saved with each checkpoint so a resumed run averages
+// as an unbroken one would.
+class WeightAverages {
+ public:
+  WeightAverages(InterpreterNet& net, std::vector<double> decays, int every) : decays_(std::move(decays)), every_(every) {
+    torch::NoGradGuard no_grad;
+    for (std::size_t k = 0; k < decays_.size(); ++k) {
+      std::vector<torch::Tensor> copy;
+      for (const torch::Tensor& t : floatingTensors(net)) copy.push_back(t.detach().clone());
+      averages_.push_back(std::move(copy));
+    }
+  }
+  bool empty() const { return decays_.empty(); }
+  const std::vector<double>& decays() const { return decays_; }
+
+  // After the optimizer's step that completed `steps_done` steps.
+  void update(InterpreterNet& net, int steps_done) {
+    if (empty() || steps_done % every_ != 0) return;
+    torch::NoGradGuard no_grad;
+    const std::vector<torch::Tensor> current = floatingTensors(net);
+    for (std::size_t k = 0; k < decays_.size(); ++k) {
+      const double weight = 1.0 - std::pow(decays_[k], every_);
+      for (std::size_t i = 0; i < current.size(); ++i) averages_[k][i].lerp_(current[i], weight);
+    }
+  }
+
+  // The network with average k's weights (and `net`'s integer buffers).
+  InterpreterNet averaged(InterpreterNet& net, std::size_t k) const {
+    InterpreterNet out(net->config());
+    copyMatchingWeights(net, out);
+    torch::NoGradGuard no_grad;
+    const std::vector<torch::Tensor> target = floatingTensors(out);
+    for (std::size_t i = 0; i < target.size(); ++i) target[i].copy_(averages_[k][i]);
+    out->eval();
+    return out;
+  }
+
+  void save(const fs::path& path) const {
+    if (empty()) return;
+    std::vector<torch::Tensor> all;
+    for (const auto& a : averages_) all.insert(all.end(), a.begin(), a.end());
+    atomicSave(all, path);
+  }
+  // False when the file is missing or holds another set of averages (the
+  // averages then start again from the resumed weights).
+  bool load(const fs::path& path) {
+    if (empty() || !fs::exists(path)) return false;
+    std::vector<torch::Tensor> all;
+    torch::load(all, path.string());
+    const std::size_t per = averages_.front().size();
+    if (all.size() != per * decays_.size()) return false;
+    torch::NoGradGuard no_grad;
+    for (std::size_t k = 0; k < decays_.size(); ++k) {
+      for (std::size_t i = 0; i < per; ++i) {
+        if (all[k * per + i].sizes() != averages_[k][i].sizes()) return false;
+        averages_[k][i].copy_(all[k * per + i]);
+      }
+    }
+    return true;
+  }
+
+ private:
+  std::vector<double> decays_;
+  int every_;
+  std::vector<std::vector<torch::Tensor>> averages_;  // [decay][tensor], as floatingTensors orders them
+};
+
+std::string decayName(double decay) {
+  std::ostringstream name;
+  name << decay;
+  return name.str();
+}
+
 }  // namespace
 
 bool TrainConfig::isValid(std::string* why) const {
@@ -308,6 +395,9 @@ bool TrainConfig::isValid(std::string* why) const {
     return fail("severity must be in [0, 3] and hidden_lines_probability in [0, 1]");
   }
   if (run_dir.empty() || model_out.empty()) return fail("run_dir and model_out must be set");
+  if (ema_every < 1 || std::any_of(ema_decays.begin(), ema_decays.end(), [](double d) { return !(d > 0 && d < 1); })) {
+    return fail("ema_decays must each be in (0, 1) and ema_every >= 1");
+  }
   return network.isValid(why);
 }
 
@@ -332,6 +422,8 @@ void visitFields(Config& c, Visit&& visit) {
   visit("run_dir", c.run_dir);
   visit("model_out", c.model_out);
   visit("init_from", c.init_from);
+  visit("ema_decays", c.ema_decays);
+  visit("ema_every", c.ema_every);
 }
 
 template <typename Weights, typename Visit>
@@ -443,7 +535,8 @@ TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log) {
   const fs::path run_dir(config.run_dir);
   fs::create_directories(run_dir);
   const fs::path checkpoint = run_dir / "checkpoint.pt", optimizer_file = run_dir / "optimizer.pt",
-                 state_file = run_dir / "state.json", log_csv = run_dir / "log.csv";
+                 state_file = run_dir / "state.json", log_csv = run_dir / "log.csv",
+                 averages_file = run_dir / "ema.pt";
   // A fresh start would overwrite the run's log and, at its first
   // checkpoint, its weights: that takes --resume or another folder.
   if (!resume && fs::exists(state_file)) {
@@ -465,6 +558,13 @@ TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log) {
     torch::load(net, checkpoint.string());
     torch::load(optimizer, optimizer_file.string());
     log << "resuming " << config.name << " at step " << step << "\n";
+  }
+  WeightAverages averages(net, config.ema_decays, config.ema_every);
+  if (resume && fs::exists(state_file)) {
+    if (!averages.empty() && !averages.load(averages_file)) {
+      log << "no weight averages for these decays in " << averages_file.string()
+          << ": they start again from the resumed weights\n";
+    }
   } else {
     if (!config.init_from.empty()) {
       const int copied = copyMatchingWeights(loadModel(config.init_from), net);
@@ -493,6 +593,7 @@ TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log) {
     l.total.backward();
     torch::nn::utils::clip_grad_norm_(net->parameters(), 5.0);
     optimizer.step();
+    averages.update(net, step + 1);
     const double total = l.total.item<double>();
     running = step == first ? total : 0.95 * running + 0.05 * total;
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -516,6 +617,7 @@ TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log) {
     if ((step + 1) % config.checkpoint_every == 0 || step + 1 == config.steps) {
       atomicSave(net, checkpoint);
       atomicSave(optimizer, optimizer_file);
+      averages.save(averages_file);
       std::ofstream(state_file) << json{{"step", step + 1}, {"seconds", elapsed_before + seconds}}.dump() << "\n";
       writeTrainingCurve(log_csv.string(), (run_dir / "curve.png").string());
     }
@@ -525,9 +627,22 @@ TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log) {
   summary.seconds = elapsed_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   net->eval();
   fs::create_directories(fs::path(config.model_out).parent_path().empty() ? fs::path(".") : fs::path(config.model_out).parent_path());
-  saveModel(config.model_out, net,
-            {{"name", config.name}, {"steps", config.steps}, {"seconds", summary.seconds},
-             {"train_config", config.toJson()}});
+  const json metadata = {
+      {"name", config.name}, {"steps", config.steps}, {"seconds", summary.seconds}, {"train_config", config.toJson()}};
+  if (averages.empty()) {
+    saveModel(config.model_out, net, metadata);
+  } else {
+    saveModel((run_dir / "final-raw.pt").string(), net, metadata);
+    for (std::size_t k = 0; k < averages.decays().size(); ++k) {
+      InterpreterNet averaged = averages.averaged(net, k);
+      json meta = metadata;
+      meta["ema_decay"] = averages.decays()[k];
+      const std::string path = (run_dir / ("final-ema-" + decayName(averages.decays()[k]) + ".pt")).string();
+      saveModel(path, averaged, meta);
+      if (k == 0) saveModel(config.model_out, averaged, meta);
+      log << "wrote " << path << "\n";
+    }
+  }
   log << "wrote " << config.model_out << " after " << config.steps << " steps (" << clock(summary.seconds) << ")\n";
   return summary;
 }

@@ -4,6 +4,7 @@
 #include "mannequin/interpret/interpreter.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -118,6 +119,73 @@ TEST_F(TinyModel, WarmStartCopiesTheWeightsThatMatch) {
     EXPECT_NE(std::string(e.what()).find("--resume"), std::string::npos) << e.what();
   }
   EXPECT_TRUE(fs::exists(after.model_out));
+}
+
+// Every floating-point tensor of two models, compared pairwise.
+bool sameWeights(InterpreterNet a, InterpreterNet b) {
+  const auto pa = a->parameters(), pb = b->parameters();
+  if (pa.size() != pb.size()) return false;
+  for (size_t i = 0; i < pa.size(); ++i) {
+    if (!torch::allclose(pa[i], pb[i], 1e-5, 1e-6)) return false;
+  }
+  return true;
+}
+
+double weightDistance(InterpreterNet a, InterpreterNet b) {
+  double squared = 0;
+  const auto pa = a->parameters(), pb = b->parameters();
+  for (size_t i = 0; i < pa.size(); ++i) squared += (pa[i] - pb[i]).pow(2).sum().item<double>();
+  return std::sqrt(squared);
+}
+
+TEST_F(TinyModel, WeightAveragesLeaveTheTrainingAsItWasAndSurviveAResume) {
+  TrainConfig c = tinyConfig(dir_ / "averaged");
+  c.ema_decays = {0.5, 0.9};
+  c.ema_every = 1;
+  std::ostringstream log;
+  train(c, false, log);
+  const fs::path run = c.run_dir;
+  for (const char* name : {"final-raw.pt", "final-ema-0.5.pt", "final-ema-0.9.pt", "ema.pt"}) {
+    EXPECT_TRUE(fs::exists(run / name)) << name << "\n" << log.str();
+  }
+  // The same seed without averages trained the same weights: averaging only watches.
+  const InterpreterNet raw = loadModel((run / "final-raw.pt").string());
+  EXPECT_TRUE(sameWeights(raw, loadModel((dir_ / "tiny.pt").string())));
+  // model_out is the first average; the slower average stays nearer the start.
+  const InterpreterNet fast = loadModel((run / "final-ema-0.5.pt").string());
+  const InterpreterNet slow = loadModel((run / "final-ema-0.9.pt").string());
+  EXPECT_TRUE(sameWeights(fast, loadModel(c.model_out)));
+  EXPECT_GT(weightDistance(fast, raw), 0);
+  EXPECT_GT(weightDistance(slow, raw), weightDistance(fast, raw));
+  nlohmann::json metadata;
+  loadModel((run / "final-ema-0.9.pt").string(), &metadata);
+  EXPECT_DOUBLE_EQ(metadata.value("ema_decay", 0.0), 0.9);
+
+  // Stopped at step 2 and resumed to 4, a run ends with the averages of an
+  // unbroken one (a constant learning rate, so the schedule does not depend
+  // on the length given).
+  TrainConfig whole = c, part = c;
+  for (TrainConfig* t : {&whole, &part}) {
+    t->warmup_steps = 0;
+    t->min_learning_rate = t->learning_rate;
+  }
+  whole.run_dir = (dir_ / "averaged-whole" / "run").string();
+  whole.model_out = (dir_ / "averaged-whole" / "model.pt").string();
+  part.run_dir = (dir_ / "averaged-part" / "run").string();
+  part.model_out = (dir_ / "averaged-part" / "model.pt").string();
+  train(whole, false, log);
+  part.steps = 2;
+  train(part, false, log);
+  part.steps = 4;
+  train(part, true, log);
+  for (const char* name : {"final-raw.pt", "final-ema-0.5.pt", "final-ema-0.9.pt"}) {
+    EXPECT_TRUE(sameWeights(loadModel((fs::path(whole.run_dir) / name).string()),
+                            loadModel((fs::path(part.run_dir) / name).string())))
+        << name;
+  }
+  TrainConfig bad = c;
+  bad.ema_decays = {1.0};
+  EXPECT_THROW(train(bad, false, log), InputError);
 }
 
 TEST_F(TinyModel, InterpretsFromSeveralThreadsAsFromOne) {
@@ -351,6 +419,8 @@ TEST(TrainConfig, JsonRoundTripKeepsEveryField) {
   c.severity = 1.5;
   c.two_piece_torso = false;
   c.init_from = "runs/x/model.pt";
+  c.ema_decays = {0.999, 0.9995};
+  c.ema_every = 3;
   c.loss.depth_signs = 0.25;
   c.loss.joints3d = 7;
   c.loss.heatmaps = 0.3;
@@ -360,6 +430,8 @@ TEST(TrainConfig, JsonRoundTripKeepsEveryField) {
   EXPECT_EQ(back.toJson(), c.toJson());
   EXPECT_EQ(back.seed, c.seed);
   EXPECT_EQ(back.init_from, c.init_from);
+  EXPECT_EQ(back.ema_decays, c.ema_decays);
+  EXPECT_EQ(back.ema_every, 3);
   EXPECT_DOUBLE_EQ(back.loss.depth_signs, 0.25);
   EXPECT_DOUBLE_EQ(back.loss.heatmaps, 0.3);
   EXPECT_TRUE(back.network.depth_signs);

@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <iosfwd>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -55,6 +56,13 @@ struct TrainConfig {
   // A model to start from (not when resuming): every weight whose name and
   // shape match is copied, the rest start fresh. Empty: all fresh.
   std::string init_from;
+  // Exponential moving averages of the weights (Polyak averaging), one per
+  // decay, updated every ema_every steps (each update weighs the new
+  // weights by 1 - decay^ema_every, so the decay stays per step). With any,
+  // model_out holds the first average; run_dir gets final-raw.pt (the
+  // weights as trained) and final-ema-<decay>.pt for each. Empty: off.
+  std::vector<double> ema_decays;
+  int ema_every = 4;
   NetworkConfig network;
   LossWeights loss;
 
