@@ -77,6 +77,16 @@ nlohmann::json EvalResult::toJson() const {
                joints[std::string(body::jointName(eval::limbJoints()[k]))] = limb_joint_errors[k];
              }
              return joints;
+           }()},
+          {"sketches", [&] {
+             nlohmann::json rows = nlohmann::json::array();
+             for (const SketchError& k : sketches) {
+               rows.push_back({{"index", k.index},
+                               {"view", by_view.empty() ? std::string() : by_view[k.view].view},
+                               {"pa_mpjpe_limbs_m", k.pa_mpjpe_limbs},
+                               {"joint2d_px", k.joint2d_px}});
+             }
+             return rows;
            }()}};
 }
 
@@ -164,6 +174,7 @@ EvalResult evaluateModel(const std::string& model_path, const synth::SynthOption
     ++group.count;
     group.pa_mpjpe_limbs += err.pa_mpjpe_limbs;
     group.joint2d_px += px / body::kJointCount * (512.0 / split.canvas);
+    e.sketches.push_back({i, view, err.pa_mpjpe_limbs, px / body::kJointCount * (512.0 / split.canvas)});
     // PA-MPJPE on the limbs of camera-frame joints against the truth.
     const body::JointPositions& truth = s.drawn.rendered.joints_camera;
     const Eigen::MatrixX3d tp = eval::selectJoints(truth, eval::limbJoints());

@@ -357,13 +357,11 @@ class WeightAverages {
     torch::load(all, path.string());
     const std::size_t per = averages_.front().size();
     if (all.size() != per * decays_.size()) return false;
-    torch::NoGradGuard no_grad;
-    for (std::size_t k = 0; k < decays_.size(); ++k) {
-      for (std::size_t i = 0; i < per; ++i) {
-        if (all[k * per + i].sizes() != averages_[k][i].sizes()) return false;
-        averages_[k][i].copy_(all[k * per + i]);
-      }
+    for (std::size_t n = 0; n < all.size(); ++n) {
+      if (all[n].sizes() != averages_[n / per][n % per].sizes()) return false;
     }
+    torch::NoGradGuard no_grad;
+    for (std::size_t n = 0; n < all.size(); ++n) averages_[n / per][n % per].copy_(all[n]);
     return true;
   }
 
@@ -558,13 +556,6 @@ TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log) {
     torch::load(net, checkpoint.string());
     torch::load(optimizer, optimizer_file.string());
     log << "resuming " << config.name << " at step " << step << "\n";
-  }
-  WeightAverages averages(net, config.ema_decays, config.ema_every);
-  if (resume && fs::exists(state_file)) {
-    if (!averages.empty() && !averages.load(averages_file)) {
-      log << "no weight averages for these decays in " << averages_file.string()
-          << ": they start again from the resumed weights\n";
-    }
   } else {
     if (!config.init_from.empty()) {
       const int copied = copyMatchingWeights(loadModel(config.init_from), net);
@@ -575,6 +566,12 @@ TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log) {
     for (const LossTerm& t : kLossTerms) header << "," << t.column;
     header << "\n";
     std::ofstream(run_dir / "config.json") << config.toJson().dump(2) << "\n";
+  }
+  // The averages start from the weights the run starts from (fresh, warm or resumed).
+  WeightAverages averages(net, config.ema_decays, config.ema_every);
+  if (step > 0 && !averages.empty() && !averages.load(averages_file)) {
+    log << "no weight averages for these decays in " << averages_file.string()
+        << ": they start again from the resumed weights\n";
   }
   net->train();
   BatchProducer producer(config, step);

@@ -4,6 +4,7 @@
 // (docs/model-card.md), so a regression in the model, the renderer, the
 // normalisation or the fitting fails here.
 #include <filesystem>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -72,6 +73,20 @@ TEST(ShippedModel, MeetsItsThresholdsOnTheHeldOutStyleSplit) {
   double mean = 0;
   for (double v : e.limb_joint_errors) mean += v / 12;
   EXPECT_NEAR(mean, e.pa_mpjpe_limbs, 1e-9);
+  // So do the sketches one by one, each in its view group, in split order.
+  ASSERT_EQ(e.sketches.size(), std::size_t(e.count));
+  double each = 0;
+  std::vector<int> in_group(e.by_view.size(), 0);
+  for (std::size_t k = 0; k < e.sketches.size(); ++k) {
+    each += e.sketches[k].pa_mpjpe_limbs / e.count;
+    ++in_group[e.sketches[k].view];
+    if (k > 0) {
+      EXPECT_GT(e.sketches[k].index, e.sketches[k - 1].index);
+    }
+  }
+  EXPECT_NEAR(each, e.pa_mpjpe_limbs, 1e-9);
+  for (std::size_t g = 0; g < e.by_view.size(); ++g) EXPECT_EQ(in_group[g], e.by_view[g].count) << e.by_view[g].view;
+  EXPECT_EQ(e.toJson()["sketches"].size(), e.sketches.size());
 }
 
 // The budget for the shipped weights.

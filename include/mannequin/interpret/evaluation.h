@@ -31,6 +31,15 @@ struct ViewGroupError {
   int depth_sign_segments = 0;
 };
 
+// One sketch of the split, for paired comparisons of two models on the
+// same sketches and for finding the worst cases.
+struct SketchError {
+  int index = 0;              // sample index in the split (SampleGenerator::generate)
+  int view = 0;               // index into EvalResult::by_view
+  double pa_mpjpe_limbs = 0;  // metres
+  double joint2d_px = 0;      // pixels of a 512-pixel canvas
+};
+
 struct EvalResult {
   int count = 0;
   int unreadable = 0;  // sketches refused with an InputError (not in the means)
@@ -57,6 +66,7 @@ struct EvalResult {
   // their mean is pa_mpjpe_limbs).
   std::vector<ViewGroupError> by_view;
   std::vector<double> limb_joint_errors;
+  std::vector<SketchError> sketches;  // the readable ones, in split order
   nlohmann::json toJson() const;
 };
 
