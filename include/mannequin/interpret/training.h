@@ -61,6 +61,8 @@ struct TrainConfig {
   // weights by 1 - decay^ema_every, so the decay stays per step). With any,
   // model_out holds the first average; run_dir gets final-raw.pt (the
   // weights as trained) and final-ema-<decay>.pt for each. Empty: off.
+  // On v9's run (interpreter-v13) no average read measurably better than
+  // the last weights (docs/model-card.md, "Next steps").
   std::vector<double> ema_decays;
   int ema_every = 4;
   NetworkConfig network;
