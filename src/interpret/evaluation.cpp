@@ -168,13 +168,14 @@ EvalResult evaluateModel(const std::string& model_path, const synth::SynthOption
     for (int j = 0; j < body::kJointCount; ++j) {
       px += (to_input.applyInverse(r.detected[j]) - s.drawn.rendered.joints_image[j]).norm();
     }
-    e.joint2d_px += px / body::kJointCount * (512.0 / split.canvas);
+    const double joint2d_px = px / body::kJointCount * (512.0 / split.canvas);
+    e.joint2d_px += joint2d_px;
     const int view = viewGroupOf(s);
     ViewGroupError& group = e.by_view[view];
     ++group.count;
     group.pa_mpjpe_limbs += err.pa_mpjpe_limbs;
-    group.joint2d_px += px / body::kJointCount * (512.0 / split.canvas);
-    e.sketches.push_back({i, view, err.pa_mpjpe_limbs, px / body::kJointCount * (512.0 / split.canvas)});
+    group.joint2d_px += joint2d_px;
+    e.sketches.push_back({i, view, err.pa_mpjpe_limbs, joint2d_px});
     // PA-MPJPE on the limbs of camera-frame joints against the truth.
     const body::JointPositions& truth = s.drawn.rendered.joints_camera;
     const Eigen::MatrixX3d tp = eval::selectJoints(truth, eval::limbJoints());
