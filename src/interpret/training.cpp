@@ -636,7 +636,7 @@ TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log) {
       meta["ema_decay"] = averages.decays()[k];
       const std::string path = (run_dir / ("final-ema-" + decayName(averages.decays()[k]) + ".pt")).string();
       saveModel(path, averaged, meta);
-      if (k == 0) saveModel(config.model_out, averaged, meta);
+      if (k == 0) fs::copy_file(path, config.model_out, fs::copy_options::overwrite_existing);
       log << "wrote " << path << "\n";
     }
   }

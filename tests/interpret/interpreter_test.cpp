@@ -121,7 +121,7 @@ TEST_F(TinyModel, WarmStartCopiesTheWeightsThatMatch) {
   EXPECT_TRUE(fs::exists(after.model_out));
 }
 
-// Every floating-point tensor of two models, compared pairwise.
+// The parameters of two models, compared pairwise.
 bool sameWeights(InterpreterNet a, InterpreterNet b) {
   const auto pa = a->parameters(), pb = b->parameters();
   if (pa.size() != pb.size()) return false;
