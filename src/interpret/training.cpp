@@ -59,11 +59,22 @@ synth::SynthOptions trainingSynthOptions(const TrainConfig& c, std::uint64_t see
 
 namespace {
 
-// Synthesises batches in a background thread, in order of step.
+synth::SynthOptions earlySynthOptions(const TrainConfig& c) {
+  synth::SynthOptions o = trainingSynthOptions(c, c.seed);
+  o.raster_options.size = c.early_raster_size;
+  o.mask_size = c.early_raster_size / 4;
+  return o;
+}
+
+// Synthesises batches in a background thread, in order of step. A sample's
+// sketch depends on its index alone; the step picks the raster size.
 class BatchProducer {
  public:
   BatchProducer(const TrainConfig& c, int first_step)
-      : config_(c), generator_(trainingSynthOptions(c, c.seed)), next_step_(first_step) {
+      : config_(c),
+        generator_(trainingSynthOptions(c, c.seed)),
+        early_generator_(earlySynthOptions(c)),
+        next_step_(first_step) {
     thread_ = std::thread([this] { run(); });
   }
   ~BatchProducer() {
@@ -103,7 +114,9 @@ class BatchProducer {
   }
 
   Batch make(int step) {
-    const int B = config_.batch, S = config_.network.raster_size, H = config_.network.heatmapSize();
+    const bool early = step < config_.early_raster_steps;
+    synth::SampleGenerator& generator = early ? early_generator_ : generator_;
+    const int B = config_.batch, S = early ? config_.early_raster_size : config_.network.raster_size, H = S / 4;
     Batch b;
     b.raster = torch::zeros({B, 1, S, S});
     b.joints2d = torch::zeros({B, body::kJointCount, 2});
@@ -116,8 +129,8 @@ class BatchProducer {
     // is replaced by one from a range no other step uses.
     std::uint64_t spare = (std::uint64_t(1) << 40) + std::uint64_t(step) * B * 4;
     for (int i = 0; i < B; ++i) {
-      synth::SyntheticSample s = generator_.generate(std::uint64_t(step) * B + i);
-      while (s.raster.pixels.empty()) s = generator_.generate(spare++);
+      synth::SyntheticSample s = generator.generate(std::uint64_t(step) * B + i);
+      while (s.raster.pixels.empty()) s = generator.generate(spare++);
       std::memcpy(b.raster[i].data_ptr<float>(), s.raster.pixels.data(), sizeof(float) * S * S);
       auto j2 = b.joints2d.accessor<float, 3>();
       auto j3 = b.joints3d.accessor<float, 3>();
@@ -146,7 +159,7 @@ class BatchProducer {
   }
 
   const TrainConfig config_;
-  synth::SampleGenerator generator_;
+  synth::SampleGenerator generator_, early_generator_;
   int next_step_;
   std::thread thread_;
   std::mutex mutex_;
@@ -396,6 +409,12 @@ bool TrainConfig::isValid(std::string* why) const {
   if (ema_every < 1 || std::any_of(ema_decays.begin(), ema_decays.end(), [](double d) { return !(d > 0 && d < 1); })) {
     return fail("ema_decays must each be in (0, 1) and ema_every >= 1");
   }
+  if (early_raster_steps < 0 || early_raster_steps > steps) return fail("early_raster_steps must be in [0, steps]");
+  if (early_raster_steps > 0) {
+    NetworkConfig early = network;
+    early.raster_size = early_raster_size;
+    if (!early.isValid()) return fail("early_raster_size must be a multiple of 16 in [64, 256]");
+  }
   return network.isValid(why);
 }
 
@@ -422,6 +441,8 @@ void visitFields(Config& c, Visit&& visit) {
   visit("init_from", c.init_from);
   visit("ema_decays", c.ema_decays);
   visit("ema_every", c.ema_every);
+  visit("early_raster_size", c.early_raster_size);
+  visit("early_raster_steps", c.early_raster_steps);
 }
 
 template <typename Weights, typename Visit>
@@ -574,6 +595,10 @@ TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log) {
         << ": they start again from the resumed weights\n";
   }
   net->train();
+  if (step < config.early_raster_steps) {
+    log << "rasters of " << config.early_raster_size << " px until step " << config.early_raster_steps << ", then "
+        << config.network.raster_size << " px (the ETA reads the rate so far)\n";
+  }
   BatchProducer producer(config, step);
   const auto start = std::chrono::steady_clock::now();
   const int first = step;
@@ -583,6 +608,9 @@ TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log) {
   for (; step < config.steps; ++step) {
     const double lr = learningRate(config, step);
     for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+    if (step == config.early_raster_steps && step > first) {
+      log << "step " << step << ": rasters now " << config.network.raster_size << " px" << std::endl;
+    }
     const Batch batch = producer.next();
     const NetworkOutput out = net->forward(batch.raster);
     const Losses l = computeLosses(out, batch, config.loss);

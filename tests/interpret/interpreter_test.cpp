@@ -364,6 +364,58 @@ TEST_F(TinyModel, ModelFilesHoldHalfPrecisionWeightsAndOlderFilesStillLoad) {
   }
 }
 
+TEST_F(TinyModel, EarlySmallRastersTrainOneNetworkForTheFinalSize) {
+  // Two steps at 64 px, then two at 80: the saved model reads 80 px rasters.
+  TrainConfig c = tinyConfig(dir_ / "resized");
+  c.network.raster_size = 80;
+  c.early_raster_size = 64;
+  c.early_raster_steps = 2;
+  std::ostringstream log;
+  train(c, false, log);
+  EXPECT_NE(log.str().find("rasters of 64 px until step 2, then 80 px"), std::string::npos) << log.str();
+  EXPECT_NE(log.str().find("step 2: rasters now 80 px"), std::string::npos) << log.str();
+  InterpreterNet resized = loadModel(c.model_out);
+  EXPECT_EQ(resized->config().raster_size, 80);
+  const NetworkOutput out = resized->forward(torch::rand({1, 1, 80, 80}));
+  EXPECT_EQ(out.heatmap_logits.size(2), 20);
+  EXPECT_TRUE(torch::isfinite(out.rotations6d).all().item<bool>());
+
+  // The early steps saw other rasters than an 80 px run's.
+  TrainConfig plain = c;
+  plain.early_raster_steps = 0;
+  plain.run_dir = (dir_ / "resized-plain" / "run").string();
+  plain.model_out = (dir_ / "resized-plain" / "model.pt").string();
+  train(plain, false, log);
+  EXPECT_GT(weightDistance(resized, loadModel(plain.model_out)), 0);
+
+  // Stopped inside the early steps and resumed, it ends as the unbroken run.
+  TrainConfig part = c;
+  part.run_dir = (dir_ / "resized-part" / "run").string();
+  part.model_out = (dir_ / "resized-part" / "model.pt").string();
+  part.steps = 1;
+  part.early_raster_steps = 1;
+  TrainConfig whole = c;
+  for (TrainConfig* t : {&whole, &part}) {
+    t->min_learning_rate = t->learning_rate;  // a schedule that does not depend on the length given
+    t->warmup_steps = 0;
+  }
+  whole.run_dir = (dir_ / "resized-whole" / "run").string();
+  whole.model_out = (dir_ / "resized-whole" / "model.pt").string();
+  train(whole, false, log);
+  train(part, false, log);
+  part.steps = 4;
+  part.early_raster_steps = 2;
+  train(part, true, log);
+  EXPECT_TRUE(sameWeights(loadModel(whole.model_out), loadModel(part.model_out)));
+
+  TrainConfig bad = c;
+  bad.early_raster_size = 100;
+  EXPECT_THROW(train(bad, false, log), InputError);
+  bad = c;
+  bad.early_raster_steps = c.steps + 1;
+  EXPECT_THROW(train(bad, false, log), InputError);
+}
+
 TEST(TrainConfig, ReadsJsonAndRejectsMistakes) {
   const TrainConfig c = TrainConfig::fromJson(nlohmann::json::parse(R"({"steps": 10, "augment": "light"})"));
   EXPECT_EQ(c.steps, 10);
@@ -421,6 +473,8 @@ TEST(TrainConfig, JsonRoundTripKeepsEveryField) {
   c.init_from = "runs/x/model.pt";
   c.ema_decays = {0.999, 0.9995};
   c.ema_every = 3;
+  c.early_raster_size = 112;
+  c.early_raster_steps = 40;
   c.loss.depth_signs = 0.25;
   c.loss.joints3d = 7;
   c.loss.heatmaps = 0.3;
@@ -432,6 +486,8 @@ TEST(TrainConfig, JsonRoundTripKeepsEveryField) {
   EXPECT_EQ(back.init_from, c.init_from);
   EXPECT_EQ(back.ema_decays, c.ema_decays);
   EXPECT_EQ(back.ema_every, 3);
+  EXPECT_EQ(back.early_raster_size, 112);
+  EXPECT_EQ(back.early_raster_steps, 40);
   EXPECT_DOUBLE_EQ(back.loss.depth_signs, 0.25);
   EXPECT_DOUBLE_EQ(back.loss.heatmaps, 0.3);
   EXPECT_TRUE(back.network.depth_signs);

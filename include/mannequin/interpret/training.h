@@ -65,6 +65,14 @@ struct TrainConfig {
   // the last weights (docs/model-card.md, "Next steps").
   std::vector<double> ema_decays;
   int ema_every = 4;
+  // Progressive resizing: steps before early_raster_steps train on rasters
+  // of early_raster_size pixels (heatmaps and masks a quarter of it), which
+  // cost about three quarters of a full-size step at 96 against 128; the
+  // rest train at network.raster_size, the size the model is saved for.
+  // The trunk is convolutional and the lifter reads adaptively pooled maps,
+  // so one network serves both. 0 steps: off.
+  int early_raster_size = 96;
+  int early_raster_steps = 0;
   NetworkConfig network;
   LossWeights loss;
 
