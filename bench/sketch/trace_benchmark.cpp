@@ -5,10 +5,6 @@
 #include <benchmark/benchmark.h>
 #include <cairo.h>
 
-#include <cstdio>  // before jpeglib.h
-
-#include <jpeglib.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -19,6 +15,8 @@
 #include <vector>
 
 #include "mannequin/sketch/trace.h"
+
+#include "../../tests/support/jpeg_encode.h"
 
 namespace mannequin::sketch {
 namespace {
@@ -83,29 +81,7 @@ Page photoPage(int width) {
   cairo_surface_write_to_png_stream(surface, appendBytes, &page.png);
   cairo_surface_destroy(surface);
 
-  jpeg_compress_struct cinfo{};
-  jpeg_error_mgr errors{};
-  cinfo.err = jpeg_std_error(&errors);
-  jpeg_create_compress(&cinfo);
-  unsigned char* out = nullptr;
-  unsigned long size = 0;
-  jpeg_mem_dest(&cinfo, &out, &size);
-  cinfo.image_width = JDIMENSION(width);
-  cinfo.image_height = JDIMENSION(height);
-  cinfo.input_components = 3;
-  cinfo.in_color_space = JCS_RGB;
-  jpeg_set_defaults(&cinfo);
-  jpeg_set_quality(&cinfo, 85, TRUE);
-  jpeg_start_compress(&cinfo, TRUE);
-  while (cinfo.next_scanline < cinfo.image_height) {
-    unsigned char* row = rgb.data() + std::size_t(cinfo.next_scanline) * width * 3;
-    jpeg_write_scanlines(&cinfo, &row, 1);
-  }
-  jpeg_finish_compress(&cinfo);
-  jpeg_destroy_compress(&cinfo);
-  page.jpeg.assign(reinterpret_cast<const std::byte*>(out),
-                   reinterpret_cast<const std::byte*>(out) + size);
-  std::free(out);
+  page.jpeg = test_support::encodeRgbJpeg(rgb, width, height, 85);
   return page;
 }
 

@@ -7,10 +7,6 @@
 
 #include <cairo.h>
 
-#include <cstdio>  // before jpeglib.h
-
-#include <jpeglib.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -29,6 +25,8 @@
 #include "mannequin/sketch/sketch_file.h"
 #include "mannequin/sketch/trace.h"
 #include "mannequin/synth/sample.h"
+
+#include "../support/jpeg_encode.h"
 
 namespace mannequin::sketch {
 namespace {
@@ -946,34 +944,8 @@ Bytes pngToJpeg(const Bytes& png, int quality = 85, int orientation = 0) {
     const auto v = static_cast<unsigned char>(std::lround(255 * (1 - ink.pixels[i])));
     rgb[3 * i] = rgb[3 * i + 1] = rgb[3 * i + 2] = v;
   }
-  jpeg_compress_struct cinfo{};
-  jpeg_error_mgr errors{};
-  cinfo.err = jpeg_std_error(&errors);
-  jpeg_create_compress(&cinfo);
-  unsigned char* out = nullptr;
-  unsigned long size = 0;
-  jpeg_mem_dest(&cinfo, &out, &size);
-  cinfo.image_width = JDIMENSION(ink.width);
-  cinfo.image_height = JDIMENSION(ink.height);
-  cinfo.input_components = 3;
-  cinfo.in_color_space = JCS_RGB;
-  jpeg_set_defaults(&cinfo);
-  jpeg_set_quality(&cinfo, quality, TRUE);
-  jpeg_start_compress(&cinfo, TRUE);
-  if (orientation > 0) {
-    const std::vector<unsigned char> exif = exifOrientationBlock(orientation);
-    jpeg_write_marker(&cinfo, JPEG_APP0 + 1, exif.data(), unsigned(exif.size()));
-  }
-  while (cinfo.next_scanline < cinfo.image_height) {
-    unsigned char* row = rgb.data() + std::size_t(cinfo.next_scanline) * ink.width * 3;
-    jpeg_write_scanlines(&cinfo, &row, 1);
-  }
-  jpeg_finish_compress(&cinfo);
-  jpeg_destroy_compress(&cinfo);
-  Bytes jpeg(reinterpret_cast<const std::byte*>(out),
-             reinterpret_cast<const std::byte*>(out) + size);
-  std::free(out);
-  return jpeg;
+  return test_support::encodeRgbJpeg(rgb, ink.width, ink.height, quality,
+                                     orientation > 0 ? exifOrientationBlock(orientation) : std::vector<unsigned char>{});
 }
 
 TEST(Trace, JpegPhotoTracesLikeItsPng) {
