@@ -41,6 +41,23 @@ TrainConfig tinyConfig(const fs::path& dir) {
   return c;
 }
 
+// The parameters of two models, compared pairwise.
+bool sameWeights(InterpreterNet a, InterpreterNet b) {
+  const auto pa = a->parameters(), pb = b->parameters();
+  if (pa.size() != pb.size()) return false;
+  for (size_t i = 0; i < pa.size(); ++i) {
+    if (!torch::allclose(pa[i], pb[i], 1e-5, 1e-6)) return false;
+  }
+  return true;
+}
+
+double weightDistance(InterpreterNet a, InterpreterNet b) {
+  double squared = 0;
+  const auto pa = a->parameters(), pb = b->parameters();
+  for (size_t i = 0; i < pa.size(); ++i) squared += (pa[i] - pb[i]).pow(2).sum().item<double>();
+  return std::sqrt(squared);
+}
+
 class TinyModel : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -83,10 +100,7 @@ TEST_F(TinyModel, SameSeedSameWeights) {
   c.model_out = (other / "tiny.pt").string();
   std::ostringstream log;
   train(c, false, log);
-  InterpreterNet a = loadModel((dir_ / "tiny.pt").string()), b = loadModel(c.model_out);
-  const auto pa = a->parameters(), pb = b->parameters();
-  ASSERT_EQ(pa.size(), pb.size());
-  for (size_t i = 0; i < pa.size(); ++i) EXPECT_TRUE(torch::allclose(pa[i], pb[i], 1e-5, 1e-6)) << i;
+  EXPECT_TRUE(sameWeights(loadModel((dir_ / "tiny.pt").string()), loadModel(c.model_out)));
 }
 
 TEST_F(TinyModel, WarmStartCopiesTheWeightsThatMatch) {
@@ -119,23 +133,6 @@ TEST_F(TinyModel, WarmStartCopiesTheWeightsThatMatch) {
     EXPECT_NE(std::string(e.what()).find("--resume"), std::string::npos) << e.what();
   }
   EXPECT_TRUE(fs::exists(after.model_out));
-}
-
-// The parameters of two models, compared pairwise.
-bool sameWeights(InterpreterNet a, InterpreterNet b) {
-  const auto pa = a->parameters(), pb = b->parameters();
-  if (pa.size() != pb.size()) return false;
-  for (size_t i = 0; i < pa.size(); ++i) {
-    if (!torch::allclose(pa[i], pb[i], 1e-5, 1e-6)) return false;
-  }
-  return true;
-}
-
-double weightDistance(InterpreterNet a, InterpreterNet b) {
-  double squared = 0;
-  const auto pa = a->parameters(), pb = b->parameters();
-  for (size_t i = 0; i < pa.size(); ++i) squared += (pa[i] - pb[i]).pow(2).sum().item<double>();
-  return std::sqrt(squared);
 }
 
 TEST_F(TinyModel, WeightAveragesLeaveTheTrainingAsItWasAndSurviveAResume) {
