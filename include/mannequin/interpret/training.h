@@ -70,7 +70,9 @@ struct TrainConfig {
   // cost about three quarters of a full-size step at 96 against 128; the
   // rest train at network.raster_size, the size the model is saved for.
   // The trunk is convolutional and the lifter reads adaptively pooled maps,
-  // so one network serves both. 0 steps: off.
+  // so one network serves both. 0 steps: off. On v9's config
+  // (interpreter-v14: 12,000 of 23,000 steps at 96 px) it read 1 to 2 mm
+  // worse than v9 (docs/model-card.md, "Next steps").
   int early_raster_size = 96;
   int early_raster_steps = 0;
   NetworkConfig network;
