@@ -410,11 +410,9 @@ bool TrainConfig::isValid(std::string* why) const {
     return fail("ema_decays must each be in (0, 1) and ema_every >= 1");
   }
   if (early_raster_steps < 0 || early_raster_steps > steps) return fail("early_raster_steps must be in [0, steps]");
-  if (early_raster_steps > 0) {
-    NetworkConfig early = network;
-    early.raster_size = early_raster_size;
-    if (!early.isValid()) return fail("early_raster_size must be a multiple of 16 in [64, 256]");
-  }
+  NetworkConfig early = network;
+  early.raster_size = early_raster_size;
+  if (!early.isValid()) return fail("early_raster_size must be a multiple of 16 in [64, 256]");
   return network.isValid(why);
 }
 

@@ -408,6 +408,8 @@ TEST_F(TinyModel, EarlySmallRastersTrainOneNetworkForTheFinalSize) {
   TrainConfig bad = c;
   bad.early_raster_size = 100;
   EXPECT_THROW(train(bad, false, log), InputError);
+  bad.early_raster_steps = 0;  // refused even while off, not only once switched on
+  EXPECT_THROW(train(bad, false, log), InputError);
   bad = c;
   bad.early_raster_steps = c.steps + 1;
   EXPECT_THROW(train(bad, false, log), InputError);
