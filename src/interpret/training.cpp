@@ -59,11 +59,11 @@ synth::SynthOptions trainingSynthOptions(const TrainConfig& c, std::uint64_t see
 
 namespace {
 
-synth::SynthOptions earlySynthOptions(const TrainConfig& c) {
-  synth::SynthOptions o = trainingSynthOptions(c, c.seed);
-  o.raster_options.size = c.early_raster_size;
-  o.mask_size = c.early_raster_size / 4;
-  return o;
+// The config with the network at another raster size: what progressive
+// resizing's early steps train, and what their sizes are checked against.
+TrainConfig atRasterSize(TrainConfig c, int raster_size) {
+  c.network.raster_size = raster_size;
+  return c;
 }
 
 // Synthesises batches in a background thread, in order of step. A sample's
@@ -73,7 +73,7 @@ class BatchProducer {
   BatchProducer(const TrainConfig& c, int first_step)
       : config_(c),
         generator_(trainingSynthOptions(c, c.seed)),
-        early_generator_(earlySynthOptions(c)),
+        early_generator_(trainingSynthOptions(atRasterSize(c, c.early_raster_size), c.seed)),
         next_step_(first_step) {
     thread_ = std::thread([this] { run(); });
   }
@@ -116,7 +116,8 @@ class BatchProducer {
   Batch make(int step) {
     const bool early = step < config_.early_raster_steps;
     synth::SampleGenerator& generator = early ? early_generator_ : generator_;
-    const int B = config_.batch, S = early ? config_.early_raster_size : config_.network.raster_size, H = S / 4;
+    const synth::SynthOptions& sizes = generator.options();
+    const int B = config_.batch, S = sizes.raster_options.size, H = sizes.mask_size;
     Batch b;
     b.raster = torch::zeros({B, 1, S, S});
     b.joints2d = torch::zeros({B, body::kJointCount, 2});
@@ -410,9 +411,9 @@ bool TrainConfig::isValid(std::string* why) const {
     return fail("ema_decays must each be in (0, 1) and ema_every >= 1");
   }
   if (early_raster_steps < 0 || early_raster_steps > steps) return fail("early_raster_steps must be in [0, steps]");
-  NetworkConfig early = network;
-  early.raster_size = early_raster_size;
-  if (!early.isValid()) return fail("early_raster_size must be a multiple of 16 in [64, 256]");
+  if (!atRasterSize(*this, early_raster_size).network.isValid()) {
+    return fail("early_raster_size must be a multiple of 16 in [64, 256]");
+  }
   return network.isValid(why);
 }
 
