@@ -26,6 +26,10 @@ class EvalCommand : public Command {
     sub->add_option("--prior-weight", options_.prior_weight, "Fitting: pull towards the lifted pose")
         ->capture_default_str()
         ->check(CLI::NonNegativeNumber);
+    sub->add_option("--joint-depth-blend", options_.joint_depth_blend,
+                    "Fitting, for models with a joint lifter: its share of the depth (0: the network's own)")
+        ->capture_default_str()
+        ->check(CLI::Range(0.0, 1.0));
     sub->add_option("--sign-confidence", options_.sign_confidence,
                     "Fitting: flip a limb to the side the network believes with more than this (1 never flips)")
         ->capture_default_str()

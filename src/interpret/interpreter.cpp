@@ -58,6 +58,7 @@ void fitCamera(const body::JointPositions& joints, const body::JointArray<Eigen:
 
 struct Interpreter::Impl {
   InterpreterNet net{nullptr};
+  JointLifter joint_lifter{nullptr};  // empty for models without one
   nlohmann::json metadata;
   // The network runs concurrently (inference only reads its weights); the
   // rasterizer's drawing surface is shared, so drawing takes turns.
@@ -68,6 +69,7 @@ struct Interpreter::Impl {
 Interpreter::Interpreter(const std::string& model_path, int threads) : impl_(std::make_unique<Impl>()) {
   torch::set_num_threads(std::max(1, threads));
   impl_->net = loadModel(model_path, &impl_->metadata);
+  impl_->joint_lifter = loadJointLifter(model_path);
   sketch::RasterOptions ro;
   ro.size = impl_->net->config().raster_size;
   impl_->rasterizer = std::make_unique<sketch::Rasterizer>(ro);
@@ -336,6 +338,28 @@ InterpretResult Interpreter::interpret(const sketch::Sketch& input, const Interp
     if (!problem.goals.empty()) r.pose = solver.solve(r.lifted, problem).pose;
   }
   recentre(r.pose);
+  // The joint lifter's second opinion on depth: it reads the fitted
+  // mannequin's 2D joints (which keep the body's proportions, unlike the
+  // raw detections), and each joint's depth moves the blend's share of the
+  // way to its answer (3D goals of weight 1 per metre at the fitted x, y),
+  // solved again with the 2D goals and within limits.
+  if (options.fit && impl_->joint_lifter && options.joint_depth_blend > 0) {
+    const body::JointTransforms fk = body::forwardKinematics(skeleton, r.pose);
+    body::JointArray<Eigen::Vector2d> fitted_image;  // raster pixels
+    for (int j = 0; j < body::kJointCount; ++j) fitted_image[j] = camera.project(fk.position[j]);
+    const body::JointArray<double> depth = liftDepth(impl_->joint_lifter, normaliseImageJoints(fitted_image));
+    kinematics::IkProblem problem;
+    problem.reference = r.pose;
+    problem.goals = imageGoals();
+    const double blend = std::min(options.joint_depth_blend, 1.0);
+    for (int j = 1; j < body::kJointCount; ++j) {
+      const Eigen::Vector3d& p = fk.position[j];
+      const double z = fk.position[body::kPelvis].z() + depth[j] / camera.scale;  // raster pixels -> metres
+      problem.goals.push_back(kinematics::positionGoal(j, {p.x(), p.y(), (1 - blend) * p.z() + blend * z}));
+    }
+    r.pose = solver.solve(r.pose, problem).pose;
+    recentre(r.pose);
+  }
   // The other depth reading of a segment: its distal joint mirrored through
   // the image plane at its proximal joint, solved again against the 2D
   // goals. Empty if the limits do not allow it; else the pose and its mean

@@ -2,6 +2,7 @@
 
 #include "config_fields.h"
 #include "heatmap_grid.h"
+#include "progress.h"
 
 #include <cairo.h>
 #include <malloc.h>
@@ -263,16 +264,9 @@ double learningRate(const TrainConfig& c, int step) {
   return c.min_learning_rate + 0.5 * (c.learning_rate - c.min_learning_rate) * (1 + std::cos(std::numbers::pi * t));
 }
 
-std::string clock(double seconds) {
-  const int s = int(seconds + 0.5);
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%d:%02d:%02d", s / 3600, (s / 60) % 60, s % 60);
-  return buf;
-}
-
 // Copies parameters and buffers (batch-norm statistics) whose names and
 // shapes match; answers how many tensors were copied.
-int copyMatchingWeights(InterpreterNet from, InterpreterNet& to) {
+int copyMatchingWeights(const torch::nn::Module& from, torch::nn::Module& to) {
   torch::NoGradGuard no_grad;
   int copied = 0;
   auto copy = [&](const torch::OrderedDict<std::string, torch::Tensor>& source,
@@ -285,17 +279,17 @@ int copyMatchingWeights(InterpreterNet from, InterpreterNet& to) {
       }
     }
   };
-  copy(from->named_parameters(), to->named_parameters());
-  copy(from->named_buffers(), to->named_buffers());
+  copy(from.named_parameters(), to.named_parameters());
+  copy(from.named_buffers(), to.named_buffers());
   return copied;
 }
 
 // Module::to(dtype) would also turn batch norm's integer step counts into
 // floats; only the weights and running statistics change type here.
-void castFloatingTensors(InterpreterNet& net, torch::ScalarType type) {
+void castFloatingTensors(torch::nn::Module& module, torch::ScalarType type) {
   torch::NoGradGuard no_grad;
-  for (torch::Tensor& p : net->parameters()) p.set_data(p.to(type));
-  for (torch::Tensor& b : net->buffers()) {
+  for (torch::Tensor& p : module.parameters()) p.set_data(p.to(type));
+  for (torch::Tensor& b : module.buffers()) {
     if (b.is_floating_point()) b.set_data(b.to(type));
   }
 }
@@ -349,7 +343,7 @@ class WeightAverages {
   // The network with average k's weights (and `net`'s integer buffers).
   InterpreterNet averaged(InterpreterNet& net, std::size_t k) const {
     InterpreterNet out(net->config());
-    copyMatchingWeights(net, out);
+    copyMatchingWeights(*net, *out);
     torch::NoGradGuard no_grad;
     const std::vector<torch::Tensor> target = floatingTensors(out);
     for (std::size_t i = 0; i < target.size(); ++i) target[i].copy_(averages_[k][i]);
@@ -398,7 +392,9 @@ bool TrainConfig::isValid(std::string* why) const {
     if (why) *why = "train config: " + m;
     return false;
   };
-  if (steps < 1 || batch < 1 || batch > 1024) return fail("steps must be >= 1 and batch in [1, 1024]");
+  if (steps < 0 || (steps == 0 && init_from.empty()) || batch < 1 || batch > 1024) {
+    return fail("steps must be >= 1 (or 0 with init_from) and batch in [1, 1024]");
+  }
   if (!(learning_rate > 0) || !(min_learning_rate >= 0) || warmup_steps < 0) return fail("learning rates must be > 0");
   if (threads < 1 || threads > 64 || checkpoint_every < 1 || log_every < 1) {
     return fail("threads, checkpoint_every and log_every must be >= 1");
@@ -414,6 +410,7 @@ bool TrainConfig::isValid(std::string* why) const {
   if (!atRasterSize(*this, early_raster_size).network.isValid()) {
     return fail("early_raster_size must be a multiple of 16 in [64, 256]");
   }
+  if (!joint_lifter.isValid(why)) return false;
   return network.isValid(why);
 }
 
@@ -461,6 +458,7 @@ json TrainConfig::toJson() const {
   visitLossWeights(loss, [&](const char* key, double value) { weights[key] = value; });
   j["network"] = network.toJson();
   j["loss"] = weights;
+  j["joint_lifter"] = joint_lifter.toJson();
   return j;
 }
 
@@ -470,12 +468,14 @@ TrainConfig TrainConfig::fromJson(const json& j) {
   try {
     json plain = j;
     if (plain.contains("network")) c.network = NetworkConfig::fromJson(plain["network"]);
+    if (plain.contains("joint_lifter")) c.joint_lifter = JointLifterConfig::fromJson(plain["joint_lifter"]);
     if (plain.contains("loss")) {
       detail::readFields(plain["loss"], c.loss, [](LossWeights& w, auto&& v) { visitLossWeights(w, v); }, "train config",
                          "loss weight");
     }
     plain.erase("network");
     plain.erase("loss");
+    plain.erase("joint_lifter");
     detail::readFields(plain, c, [](TrainConfig& t, auto&& v) { visitFields(t, v); }, "train config", "field");
   } catch (const json::exception& e) {
     throw InputError(std::string("train config: ") + e.what());
@@ -486,18 +486,27 @@ TrainConfig TrainConfig::fromJson(const json& j) {
   return c;
 }
 
-void saveModel(const std::string& path, InterpreterNet& net, const json& metadata) {
+void saveModel(const std::string& path, InterpreterNet& net, const json& metadata, JointLifter joint_lifter) {
   // The file holds the weights in float16: half the size (the shipped model
   // must stay under 20 MB); v6 stored so read its split the same to the
   // digits eval prints, but for one depth sign of 776. loadModel widens
   // them back to float32.
   InterpreterNet stored(net->config());
-  copyMatchingWeights(net, stored);
-  castFloatingTensors(stored, torch::kHalf);
+  copyMatchingWeights(*net, *stored);
+  castFloatingTensors(*stored, torch::kHalf);
   torch::serialize::OutputArchive archive;
   stored->save(archive);
   json meta = metadata;
   meta["network"] = net->config().toJson();
+  if (joint_lifter) {
+    JointLifter stored_lifter(joint_lifter->hidden(), joint_lifter->layers());
+    copyMatchingWeights(*joint_lifter, *stored_lifter);
+    castFloatingTensors(*stored_lifter, torch::kHalf);
+    torch::serialize::OutputArchive lifter_archive;
+    stored_lifter->save(lifter_archive);
+    archive.write("joint_lifter", lifter_archive);
+    meta["joint_lifter"] = {{"hidden", joint_lifter->hidden()}, {"layers", joint_lifter->layers()}};
+  }
   meta["format"] = "mannequin-interpreter/1";
   meta["weights"] = "float16";
   archive.write("metadata", c10::IValue(meta.dump()));
@@ -510,9 +519,12 @@ void saveModel(const std::string& path, InterpreterNet& net, const json& metadat
   fs::rename(tmp, path);
 }
 
-InterpreterNet loadModel(const std::string& path, json* metadata) {
+namespace {
+
+// Opens a model file into `archive` and answers its metadata; throws
+// InputError if it is missing or not a model of this program.
+json openModel(const std::string& path, torch::serialize::InputArchive& archive) {
   if (!fs::exists(path)) throw InputError("model " + path + " not found (train one with `mannequin train`)");
-  torch::serialize::InputArchive archive;
   c10::IValue meta_value;
   try {
     archive.load_from(path);
@@ -524,24 +536,62 @@ InterpreterNet loadModel(const std::string& path, json* metadata) {
   if (meta.is_discarded() || meta.value("format", "") != "mannequin-interpreter/1") {
     throw InputError(path + " is not a mannequin interpreter model");
   }
-  InterpreterNet net(NetworkConfig::fromJson(meta["network"]));
   // Models before interpreter-v7 hold float32 weights and say nothing.
   const json weights = meta.value("weights", json("float32"));
   const std::string stored_as = weights.is_string() ? weights.get<std::string>() : weights.dump();
   if (stored_as != "float32" && stored_as != "float16") {
     throw InputError(path + ": weights stored as " + stored_as + ", which this program cannot read");
   }
-  const bool half = stored_as == "float16";
-  if (half) castFloatingTensors(net, torch::kHalf);
+  return meta;
+}
+
+// Reads a module's weights as stored (float16 or float32), then widens them to float32.
+void loadWeights(torch::nn::Module& module, torch::serialize::InputArchive& archive, const json& meta,
+                 const std::string& path) {
+  const bool half = meta.value("weights", json("float32")) == "float16";
+  if (half) castFloatingTensors(module, torch::kHalf);
   try {
-    net->load(archive);
+    module.load(archive);
   } catch (const c10::Error& e) {
     throw InputError(path + ": weights do not match the network: " + std::string(e.what_without_backtrace()));
   }
-  if (half) castFloatingTensors(net, torch::kFloat);
-  net->eval();
+  if (half) castFloatingTensors(module, torch::kFloat);
+  module.eval();
+}
+
+}  // namespace
+
+InterpreterNet loadModel(const std::string& path, json* metadata) {
+  torch::serialize::InputArchive archive;
+  const json meta = openModel(path, archive);
+  InterpreterNet net(NetworkConfig::fromJson(meta["network"]));
+  loadWeights(*net, archive, meta, path);
   if (metadata) *metadata = meta;
   return net;
+}
+
+JointLifter loadJointLifter(const std::string& path) {
+  torch::serialize::InputArchive archive;
+  const json meta = openModel(path, archive);
+  if (!meta.contains("joint_lifter")) return nullptr;
+  JointLifterConfig shape;
+  try {
+    shape.hidden = meta["joint_lifter"].at("hidden").get<int>();
+    shape.layers = meta["joint_lifter"].at("layers").get<int>();
+  } catch (const json::exception&) {
+    throw InputError(path + ": its joint lifter's size is not readable");
+  }
+  std::string why;
+  if (!shape.isValid(&why)) throw InputError(path + ": " + why);
+  JointLifter lifter(shape.hidden, shape.layers);
+  torch::serialize::InputArchive lifter_archive;
+  try {
+    archive.read("joint_lifter", lifter_archive);
+  } catch (const c10::Error&) {
+    throw InputError(path + ": its metadata names a joint lifter the file does not hold");
+  }
+  loadWeights(*lifter, lifter_archive, meta, path);
+  return lifter;
 }
 
 TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log) {
@@ -564,6 +614,27 @@ TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log) {
     throw InputError(run_dir.string() + " already holds a run" + at +
                      ": add --resume to continue it, or give another --run-dir (or remove the folder) to start anew");
   }
+  // Phase 1, the joint lifter: minutes, and reused when a run resumes.
+  JointLifter joint_lifter{nullptr};
+  double lifter_seconds = 0;
+  if (config.joint_lifter.enabled()) {
+    const fs::path lifter_file = run_dir / "joint-lifter.pt", lifter_state = run_dir / "joint-lifter.json";
+    joint_lifter = JointLifter(config.joint_lifter.hidden, config.joint_lifter.layers);
+    if (resume && fs::exists(lifter_file) && fs::exists(lifter_state)) {
+      torch::load(joint_lifter, lifter_file.string());
+      std::ifstream in(lifter_state);
+      lifter_seconds = json::parse(in, nullptr, false).value("seconds", 0.0);
+      log << "joint lifter: trained before, read from " << lifter_file.string() << "\n";
+    } else {
+      const auto lifter_start = std::chrono::steady_clock::now();
+      joint_lifter = trainJointLifter(config.joint_lifter, trainingSynthOptions(config, config.seed), config.seed, log);
+      lifter_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - lifter_start).count();
+      atomicSave(joint_lifter, lifter_file);
+      std::ofstream(lifter_state) << json{{"seconds", lifter_seconds}}.dump() << "\n";
+    }
+    joint_lifter->eval();
+    torch::manual_seed(config.seed);  // the network starts as it would without the phase
+  }
   InterpreterNet net(config.network);
   torch::optim::Adam optimizer(net->parameters(), torch::optim::AdamOptions(config.learning_rate));
   int step = 0;
@@ -578,7 +649,7 @@ TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log) {
     log << "resuming " << config.name << " at step " << step << "\n";
   } else {
     if (!config.init_from.empty()) {
-      const int copied = copyMatchingWeights(loadModel(config.init_from), net);
+      const int copied = copyMatchingWeights(*loadModel(config.init_from), *net);
       log << "started from " << config.init_from << ": " << copied << " tensors copied\n";
     }
     std::ofstream header(log_csv);
@@ -632,7 +703,7 @@ TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log) {
       }
       char line[400];
       std::snprintf(line, sizeof line, "step %d/%d  loss %.4f [%s]  lr %.1e  %.1f samples/s  ETA %s", step + 1,
-                    config.steps, running, terms.c_str(), lr, rate, clock(eta).c_str());
+                    config.steps, running, terms.c_str(), lr, rate, detail::clock(eta).c_str());
       log << line << std::endl;
       csv << step + 1 << "," << elapsed_before + seconds << "," << lr << "," << total;
       for (const LossTerm& t : kLossTerms) csv << "," << (l.*t.value).item<double>();
@@ -651,23 +722,31 @@ TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log) {
   summary.seconds = elapsed_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   net->eval();
   fs::create_directories(fs::path(config.model_out).parent_path().empty() ? fs::path(".") : fs::path(config.model_out).parent_path());
-  const json metadata = {
+  summary.seconds += lifter_seconds;
+  json metadata = {
       {"name", config.name}, {"steps", config.steps}, {"seconds", summary.seconds}, {"train_config", config.toJson()}};
+  if (joint_lifter) metadata["joint_lifter_seconds"] = lifter_seconds;
+  if (!config.init_from.empty() && fs::exists(config.init_from)) {
+    json from;
+    loadModel(config.init_from, &from);
+    metadata["init_from"] = {{"path", config.init_from}, {"name", from.value("name", "")},
+                             {"steps", from.value("steps", 0)}, {"seconds", from.value("seconds", 0.0)}};
+  }
   if (averages.empty()) {
-    saveModel(config.model_out, net, metadata);
+    saveModel(config.model_out, net, metadata, joint_lifter);
   } else {
-    saveModel((run_dir / "final-raw.pt").string(), net, metadata);
+    saveModel((run_dir / "final-raw.pt").string(), net, metadata, joint_lifter);
     for (std::size_t k = 0; k < averages.decays().size(); ++k) {
       InterpreterNet averaged = averages.averaged(net, k);
       json meta = metadata;
       meta["ema_decay"] = averages.decays()[k];
       const std::string path = (run_dir / ("final-ema-" + decayName(averages.decays()[k]) + ".pt")).string();
-      saveModel(path, averaged, meta);
+      saveModel(path, averaged, meta, joint_lifter);
       if (k == 0) fs::copy_file(path, config.model_out, fs::copy_options::overwrite_existing);
       log << "wrote " << path << "\n";
     }
   }
-  log << "wrote " << config.model_out << " after " << config.steps << " steps (" << clock(summary.seconds) << ")\n";
+  log << "wrote " << config.model_out << " after " << config.steps << " steps (" << detail::clock(summary.seconds) << ")\n";
   return summary;
 }
 

@@ -206,6 +206,62 @@ TEST_F(TinyModel, InterpretsFromSeveralThreadsAsFromOne) {
   }
 }
 
+// A joint lifter can join a trained network (0 network steps from
+// init_from): the network stays as it was, the lifter rides in the model
+// file, a resumed run reuses it, and its blend moves the fitted depth while
+// the mannequin stays on the drawing.
+TEST_F(TinyModel, AJointLifterJoinsATrainedNetworkAndMovesTheFittedDepth) {
+  TrainConfig c = tinyConfig(dir_);
+  c.steps = 0;
+  c.init_from = (dir_ / "tiny.pt").string();
+  c.run_dir = (dir_ / "lifter-run").string();
+  c.model_out = (dir_ / "tiny-lifter.pt").string();
+  c.joint_lifter.epochs = 1;
+  c.joint_lifter.samples = 2048;
+  c.joint_lifter.batch = 256;
+  c.joint_lifter.hidden = 64;
+  c.joint_lifter.layers = 2;
+  c.joint_lifter.log_every = 4;
+  std::ostringstream log;
+  train(c, false, log);
+  EXPECT_NE(log.str().find("joint lifter: step 8/8"), std::string::npos) << log.str();
+  EXPECT_TRUE(sameWeights(loadModel(c.model_out), loadModel(c.init_from)));
+  nlohmann::json meta;
+  loadModel(c.model_out, &meta);
+  EXPECT_EQ(meta["init_from"]["name"], "tiny");
+  EXPECT_TRUE(loadJointLifter(c.model_out));
+  EXPECT_FALSE(loadJointLifter(c.init_from));
+  std::ostringstream again;
+  train(c, true, again);
+  EXPECT_NE(again.str().find("trained before"), std::string::npos) << again.str();
+  // Without init_from, 0 steps would save an untrained network: refused.
+  TrainConfig untrained = c;
+  untrained.init_from.clear();
+  EXPECT_THROW(train(untrained, false, again), InputError);
+
+  synth::SampleGenerator g{synth::SynthOptions{}};
+  const sketch::Sketch drawn = g.generate(3).drawn.rendered.sketch;
+  InterpretOptions off, full;
+  off.joint_depth_blend = 0;
+  full.joint_depth_blend = 1;
+  const InterpretResult plain = Interpreter((dir_ / "tiny.pt").string()).interpret(drawn);
+  Interpreter with_lifter(c.model_out);
+  const InterpretResult a = with_lifter.interpret(drawn, off), b = with_lifter.interpret(drawn, full);
+  const body::Skeleton skeleton = body::Skeleton::fromShape(a.shape);
+  const body::JointPositions pa = body::forwardKinematics(skeleton, a.pose).position,
+                             pb = body::forwardKinematics(skeleton, b.pose).position,
+                             pp = body::forwardKinematics(skeleton, plain.pose).position;
+  double depth_moved = 0, image_moved = 0;
+  for (int j = 0; j < body::kJointCount; ++j) {
+    EXPECT_LT((pa[j] - pp[j]).norm(), 1e-9) << "blend 0 answers as the model without a lifter";
+    depth_moved = std::max(depth_moved, std::abs(pb[j].z() - pa[j].z()));
+    image_moved += (b.project(pb[j]) - a.project(pa[j])).norm() / body::kJointCount;
+  }
+  EXPECT_TRUE(body::withinLimits(b.pose));
+  EXPECT_GT(depth_moved, 0.005) << "metres";
+  EXPECT_LT(image_moved, 0.5 * (a.detected[body::kHead] - a.detected[body::kPelvis]).norm()) << "pixels";
+}
+
 // A back view and a front view of the same figure draw the same lines, so
 // the turned-around reading is always offered: each of its joints lands on
 // the mirror joint's image point, with the depth reversed.

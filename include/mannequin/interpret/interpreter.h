@@ -6,7 +6,9 @@
 //   3. fitting: a weak-perspective camera from the lifted joints to the
 //      predicted 2D joints, then IK with 2D goals on every joint (weighted by
 //      confidence), joint limits and a pull towards the lifted pose, so the
-//      mannequin lines up with the drawing and keeps the lifted depth
+//      mannequin lines up with the drawing and keeps the lifted depth; with
+//      a joint lifter in the model (joint_lifter.h), the fitted 2D joints'
+//      depth as it reads them is blended in and the fit solved again
 //   4. depth signs: a limb segment the fit leaves out of the image plane on
 //      the side the network's depth-sign head finds unlikely is mirrored to
 //      the other side (distal joint through the image plane, solved again
@@ -58,6 +60,10 @@ struct InterpretOptions {
   // strokes lands on the stronger one, not between them.
   int peak_window_cells = 2;
   int fit_iterations = 40;
+  // Models with a joint lifter (joint_lifter.h): the share of its depth in
+  // the answer's, in [0, 1], against the fit's own (the network's); 0 keeps
+  // the fit's, as models without one do.
+  double joint_depth_blend = 0.5;
   // Step 4: a segment is mirrored when it leaves the image plane by more
   // than min_out_of_plane (|dz| / length) and the network gives its current
   // side a probability below 1 - sign_confidence.

@@ -12,6 +12,10 @@
 // from a Gaussian at the true joint: soft-argmax alone lets a heatmap split
 // between two candidates, a left/right swap, and land between them).
 // Checkpoints and a CSV log go to run_dir; the final weights to model_out.
+//
+// With a joint lifter (TrainConfig::joint_lifter, joint_lifter.h), a first
+// phase trains it on the config's poses and cameras, without drawing; its
+// weights go to run_dir/joint-lifter.pt, which a resumed run reuses.
 #pragma once
 
 #include <cstdint>
@@ -21,6 +25,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "mannequin/interpret/joint_lifter.h"
 #include "mannequin/interpret/network.h"
 #include "mannequin/synth/sample.h"
 
@@ -41,6 +46,8 @@ torch::Tensor heatmapDivergence(const torch::Tensor& heatmap_logits, const torch
 struct TrainConfig {
   std::string name = "interpreter";
   std::uint64_t seed = 1;
+  // Steps of the network. 0 with init_from keeps that network as it is:
+  // a way to give a trained model a joint lifter.
   int steps = 8000;
   int batch = 32;
   double learning_rate = 1e-3, min_learning_rate = 2e-5;
@@ -77,6 +84,7 @@ struct TrainConfig {
   int early_raster_steps = 0;
   NetworkConfig network;
   LossWeights loss;
+  JointLifterConfig joint_lifter;  // off unless its epochs are > 0
 
   bool isValid(std::string* why = nullptr) const;
   nlohmann::json toJson() const;
@@ -96,10 +104,14 @@ synth::SynthOptions trainingSynthOptions(const TrainConfig& config, std::uint64_
 // Trains (or resumes from run_dir's checkpoint); progress lines go to `log`.
 TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log);
 
-// Model files: the network's weights plus its config and training metadata.
-void saveModel(const std::string& path, InterpreterNet& net, const nlohmann::json& metadata);
+// Model files: the network's weights plus its config and training
+// metadata, and the joint lifter if the model has one.
+void saveModel(const std::string& path, InterpreterNet& net, const nlohmann::json& metadata,
+               JointLifter joint_lifter = nullptr);
 // Throws InputError if the file is missing or not a model of this program.
 InterpreterNet loadModel(const std::string& path, nlohmann::json* metadata = nullptr);
+// The model's joint lifter, or an empty holder (nullptr) if it has none.
+JointLifter loadJointLifter(const std::string& path);
 
 // Draws a training curve (log-scale losses against steps) from run_dir/log.csv.
 void writeTrainingCurve(const std::string& log_csv, const std::string& png_path);
