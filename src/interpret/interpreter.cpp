@@ -68,8 +68,7 @@ struct Interpreter::Impl {
 
 Interpreter::Interpreter(const std::string& model_path, int threads) : impl_(std::make_unique<Impl>()) {
   torch::set_num_threads(std::max(1, threads));
-  impl_->net = loadModel(model_path, &impl_->metadata);
-  impl_->joint_lifter = loadJointLifter(model_path);
+  impl_->net = loadModel(model_path, &impl_->metadata, &impl_->joint_lifter);
   sketch::RasterOptions ro;
   ro.size = impl_->net->config().raster_size;
   impl_->rasterizer = std::make_unique<sketch::Rasterizer>(ro);

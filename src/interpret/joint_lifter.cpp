@@ -94,7 +94,9 @@ bool JointLifterConfig::isValid(std::string* why) const {
     if (why) *why = "joint_lifter config: " + m;
     return false;
   };
-  if (hidden < 16 || hidden > 4096 || layers < 1 || layers > 6) return fail("hidden must be in [16, 4096], layers in [1, 6]");
+  if (hidden < 16 || hidden > 4096 || layers < 1 || layers > 6) {
+    return fail("hidden must be in [16, 4096] and layers in [1, 6]");
+  }
   if (epochs < 0 || batch < 1 || batch > 65536 || samples < batch) {
     return fail("epochs must be >= 0, batch in [1, 65536] and samples >= batch");
   }

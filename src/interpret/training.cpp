@@ -561,19 +561,15 @@ void loadWeights(torch::nn::Module& module, torch::serialize::InputArchive& arch
 
 }  // namespace
 
-InterpreterNet loadModel(const std::string& path, json* metadata) {
+InterpreterNet loadModel(const std::string& path, json* metadata, JointLifter* joint_lifter) {
   torch::serialize::InputArchive archive;
   const json meta = openModel(path, archive);
   InterpreterNet net(NetworkConfig::fromJson(meta["network"]));
   loadWeights(*net, archive, meta, path);
   if (metadata) *metadata = meta;
-  return net;
-}
-
-JointLifter loadJointLifter(const std::string& path) {
-  torch::serialize::InputArchive archive;
-  const json meta = openModel(path, archive);
-  if (!meta.contains("joint_lifter")) return nullptr;
+  if (!joint_lifter) return net;
+  *joint_lifter = nullptr;
+  if (!meta.contains("joint_lifter")) return net;
   JointLifterConfig shape;
   try {
     shape.hidden = meta["joint_lifter"].at("hidden").get<int>();
@@ -583,14 +579,20 @@ JointLifter loadJointLifter(const std::string& path) {
   }
   std::string why;
   if (!shape.isValid(&why)) throw InputError(path + ": " + why);
-  JointLifter lifter(shape.hidden, shape.layers);
+  *joint_lifter = JointLifter(shape.hidden, shape.layers);
   torch::serialize::InputArchive lifter_archive;
   try {
     archive.read("joint_lifter", lifter_archive);
   } catch (const c10::Error&) {
     throw InputError(path + ": its metadata names a joint lifter the file does not hold");
   }
-  loadWeights(*lifter, lifter_archive, meta, path);
+  loadWeights(**joint_lifter, lifter_archive, meta, path);
+  return net;
+}
+
+JointLifter loadJointLifter(const std::string& path) {
+  JointLifter lifter{nullptr};
+  loadModel(path, nullptr, &lifter);
   return lifter;
 }
 
@@ -746,7 +748,8 @@ TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log) {
       log << "wrote " << path << "\n";
     }
   }
-  log << "wrote " << config.model_out << " after " << config.steps << " steps (" << detail::clock(summary.seconds) << ")\n";
+  log << "wrote " << config.model_out << " after " << config.steps << " steps ("
+      << detail::clock(summary.seconds) << ")\n";
   return summary;
 }
 

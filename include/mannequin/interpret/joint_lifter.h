@@ -7,10 +7,13 @@
 // and which way elbows and knees can bend, and which way the feet point,
 // decide toward or away. Learning that takes no sketches at all, only poses
 // and cameras (synth::samplePose, synth::sampleCamera: thousands a second,
-// no rendering), so this network sees about fifty times as many poses as
-// the interpreter network does in its training. The interpreter
-// (interpreter.h) reads the 2D joints off the sketch and fits the mannequin
-// to them with this depth.
+// no rendering), so in minutes this network sees a million poses, each
+// several times with fresh noise, where the interpreter network sees
+// 656,000 sketches in its two hours. The interpreter (interpreter.h)
+// blends the depth it reads from the fitted mannequin's 2D joints into the
+// fit. With exact 2D joints that depth is far better than the network's;
+// with the network's 2D reading it is about the same (docs/model-card.md,
+// interpreter-v15), so the shipped model has none.
 //
 // Frame and units, in and out: image-plane joints x right, y up, relative
 // to the pelvis, divided by the figure's 2D radius r (the RMS distance of
@@ -86,8 +89,8 @@ TORCH_MODULE(JointLifter);
 
 // Trains a joint lifter on the poses and cameras of `data` (its pose and
 // camera options; nothing is drawn), deterministic from `seed`. Progress
-// lines (step, loss, samples/s, ETA) go to `log`. About 8 minutes for the
-// default size on this machine's two cores.
+// lines (step, loss, samples/s, ETA) go to `log`. About 7 minutes for the
+// default size and 6 epochs on this machine's two cores.
 JointLifter trainJointLifter(const JointLifterConfig& config, const synth::SynthOptions& data, std::uint64_t seed,
                              std::ostream& log);
 

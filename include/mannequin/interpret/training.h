@@ -109,8 +109,11 @@ TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log);
 void saveModel(const std::string& path, InterpreterNet& net, const nlohmann::json& metadata,
                JointLifter joint_lifter = nullptr);
 // Throws InputError if the file is missing or not a model of this program.
-InterpreterNet loadModel(const std::string& path, nlohmann::json* metadata = nullptr);
-// The model's joint lifter, or an empty holder (nullptr) if it has none.
+// With `joint_lifter`, also reads the model's joint lifter into it (an
+// empty holder, nullptr, if the model has none).
+InterpreterNet loadModel(const std::string& path, nlohmann::json* metadata = nullptr,
+                         JointLifter* joint_lifter = nullptr);
+// The model's joint lifter, or an empty holder if it has none.
 JointLifter loadJointLifter(const std::string& path);
 
 // Draws a training curve (log-scale losses against steps) from run_dir/log.csv.
