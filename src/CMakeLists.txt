@@ -4,9 +4,10 @@
 #   body <- sketch <- synth <- interpret
 #   body <- poses, export, eval <- study <- server, apps
 
-add_library(mannequin_core STATIC core/error.cpp)
+add_library(mannequin_core STATIC core/error.cpp core/png.cpp)
 add_library(mannequin::core ALIAS mannequin_core)
 target_include_directories(mannequin_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(mannequin_core PRIVATE PkgConfig::CAIRO)
 
 # Modules in dependency order; a folder without a CMakeLists.txt is skipped.
 foreach(module body kinematics poses export sketch synth eval interpret study server)

@@ -28,7 +28,7 @@ function(mannequin_add_test name)
   gtest_discover_tests(${name} PROPERTIES LABELS ${ARG_LABEL} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-foreach(module body kinematics poses export sketch synth eval interpret study server apps web fuzz)
+foreach(module core body kinematics poses export sketch synth eval interpret study server apps web fuzz)
   if(module STREQUAL "interpret" AND NOT TARGET mannequin_interpret)
     continue()
   endif()

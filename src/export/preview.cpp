@@ -7,7 +7,7 @@
 
 #include <cairo.h>
 
-#include "mannequin/core/error.h"
+#include "mannequin/core/png.h"
 
 namespace mannequin::exporter {
 namespace {
@@ -123,14 +123,6 @@ void caption(cairo_t* cr, const std::string& text, double x, double y, double si
   cairo_show_text(cr, text.c_str());
 }
 
-void writeSurface(cairo_surface_t* surface, const std::string& path) {
-  const cairo_status_t status = cairo_surface_write_to_png(surface, path.c_str());
-  cairo_surface_destroy(surface);
-  if (status != CAIRO_STATUS_SUCCESS) {
-    throw InputError("cannot write " + path + ": check that the folder exists and is writable");
-  }
-}
-
 }  // namespace
 
 void writePosePreview(const std::string& path, const body::Pose& pose, const body::BodyShape& shape,
@@ -149,7 +141,7 @@ void writePosePreview(const std::string& path, const body::Pose& pose, const bod
   }
   if (!options.caption.empty()) caption(cr, options.caption, 8, 18, 14);
   cairo_destroy(cr);
-  writeSurface(surface, path);
+  writePngAndDestroy(surface, path);
 }
 
 void writeContactSheet(const std::string& path, const std::vector<SheetItem>& items,
@@ -172,7 +164,7 @@ void writeContactSheet(const std::string& path, const std::vector<SheetItem>& it
     caption(cr, items[i].caption, x + 6, y + 16, 12);
   }
   cairo_destroy(cr);
-  writeSurface(surface, path);
+  writePngAndDestroy(surface, path);
 }
 
 }  // namespace mannequin::exporter

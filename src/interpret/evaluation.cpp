@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include "mannequin/core/error.h"
+#include "mannequin/core/png.h"
 #include "mannequin/eval/metrics.h"
 #include "mannequin/export/preview.h"
 #include "mannequin/interpret/interpreter.h"
@@ -270,10 +271,8 @@ void writeEvalSheet(const std::string& png_path, const std::string& model_path, 
     paste(tmp / "truth.png", 3 * cell, i * cell);
   }
   cairo_destroy(cr);
-  const cairo_status_t status = cairo_surface_write_to_png(sheet, png_path.c_str());
-  cairo_surface_destroy(sheet);
   fs::remove_all(tmp);
-  if (status != CAIRO_STATUS_SUCCESS) throw InputError("cannot write " + png_path);
+  writePngAndDestroy(sheet, png_path);
 }
 
 }  // namespace mannequin::interpret

@@ -24,6 +24,7 @@
 #include <thread>
 
 #include "mannequin/core/error.h"
+#include "mannequin/core/png.h"
 #include "mannequin/synth/sample.h"
 
 namespace mannequin::interpret {
@@ -825,11 +826,7 @@ void writeTrainingCurve(const std::string& log_csv, const std::string& png_path)
     cairo_show_text(cr, label(k));
   }
   cairo_destroy(cr);
-  const cairo_status_t status = cairo_surface_write_to_png(surface, png_path.c_str());
-  cairo_surface_destroy(surface);
-  if (status != CAIRO_STATUS_SUCCESS) {
-    throw InputError("cannot write " + png_path + ": check that the folder exists and is writable");
-  }
+  writePngAndDestroy(surface, png_path);
 }
 
 }  // namespace mannequin::interpret

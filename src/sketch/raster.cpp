@@ -10,6 +10,7 @@
 #include <string>
 
 #include "mannequin/core/error.h"
+#include "mannequin/core/png.h"
 
 namespace mannequin::sketch {
 
@@ -229,12 +230,7 @@ void writeRasterPng(const std::filesystem::path& path, const RasterImage& image)
     }
   }
   cairo_surface_mark_dirty(surface);
-  const cairo_status_t status = cairo_surface_write_to_png(surface, path.string().c_str());
-  cairo_surface_destroy(surface);
-  if (status != CAIRO_STATUS_SUCCESS) {
-    throw InputError(path.string() + ": cannot write the PNG (" + cairo_status_to_string(status) +
-                     ")");
-  }
+  writePngAndDestroy(surface, path.string());
 }
 
 }  // namespace mannequin::sketch

@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "mannequin/core/error.h"
+#include "mannequin/core/png.h"
 #include "mannequin/export/pose_json.h"
 
 namespace mannequin::synth {
@@ -199,9 +200,7 @@ void writeSynthContactSheet(const std::string& path, const std::vector<Synthetic
     }
   }
   cairo_destroy(cr);
-  const cairo_status_t status = cairo_surface_write_to_png(surface, path.c_str());
-  cairo_surface_destroy(surface);
-  if (status != CAIRO_STATUS_SUCCESS) throw InputError("cannot write " + path + ": check the folder exists and is writable");
+  writePngAndDestroy(surface, path);
 }
 
 }  // namespace mannequin::synth
