@@ -13,6 +13,7 @@
 #include "progress.h"
 
 #include "mannequin/body/forward_kinematics.h"
+#include "mannequin/core/error.h"
 #include "mannequin/synth/camera.h"
 #include "mannequin/synth/pose_sampler.h"
 
@@ -144,9 +145,9 @@ JointLifter trainJointLifter(const JointLifterConfig& config, const synth::Synth
                              std::ostream& log) {
   std::string why;
   if (!config.isValid(&why)) throw InputError(why);
+  if (!config.enabled()) throw InputError("joint_lifter config: epochs must be > 0 to train a joint lifter");
   torch::manual_seed(seed);
   JointLifter lifter(config.hidden, config.layers);
-  if (!config.enabled()) return lifter;
   const auto start = std::chrono::steady_clock::now();
   auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   // The poses, once: their image-plane joints (x right, y up, metres) and depths.

@@ -610,7 +610,8 @@ TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log) {
                  averages_file = run_dir / "ema.pt";
   // A fresh start would overwrite the run's log and, at its first
   // checkpoint, its weights: that takes --resume or another folder.
-  if (!resume && fs::exists(state_file)) {
+  // A run of 0 network steps leaves only its joint lifter, which counts too.
+  if (!resume && (fs::exists(state_file) || fs::exists(run_dir / "joint-lifter.pt"))) {
     std::ifstream in(state_file);
     const json state = json::parse(in, nullptr, false);
     const std::string at = state.is_object() && state.contains("step") ? " at step " + state["step"].dump() : "";
@@ -626,7 +627,8 @@ TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log) {
     if (resume && fs::exists(lifter_file) && fs::exists(lifter_state)) {
       torch::load(joint_lifter, lifter_file.string());
       std::ifstream in(lifter_state);
-      lifter_seconds = json::parse(in, nullptr, false).value("seconds", 0.0);
+      const json state = json::parse(in, nullptr, false);
+      lifter_seconds = state.is_object() ? state.value("seconds", 0.0) : 0.0;
       log << "joint lifter: trained before, read from " << lifter_file.string() << "\n";
     } else {
       const auto lifter_start = std::chrono::steady_clock::now();

@@ -234,6 +234,7 @@ TEST_F(TinyModel, AJointLifterJoinsATrainedNetworkAndMovesTheFittedDepth) {
   std::ostringstream again;
   train(c, true, again);
   EXPECT_NE(again.str().find("trained before"), std::string::npos) << again.str();
+  EXPECT_THROW(train(c, false, again), InputError) << "a fresh start would overwrite the trained lifter";
   // Without init_from, 0 steps would save an untrained network: refused.
   TrainConfig untrained = c;
   untrained.init_from.clear();

@@ -71,6 +71,8 @@ TEST(JointLifterConfig, RoundTripsAndNamesWhatIsWrong) {
   EXPECT_THROW(JointLifterConfig::fromJson({{"layers", 9}}), InputError);
   EXPECT_THROW(JointLifterConfig::fromJson({{"max_jitter", -0.1}}), InputError);
   EXPECT_THROW(JointLifterConfig::fromJson({{"samples", 10}, {"batch", 64}}), InputError);
+  std::ostringstream log;
+  EXPECT_THROW(trainJointLifter(JointLifterConfig(), synth::SynthOptions(), 1, log), InputError) << "0 epochs";
   // Inside a training config, under "joint_lifter".
   TrainConfig t;
   t.joint_lifter = c;
