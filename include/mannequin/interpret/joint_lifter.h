@@ -90,7 +90,8 @@ TORCH_MODULE(JointLifter);
 // Trains a joint lifter on the poses and cameras of `data` (its pose and
 // camera options; nothing is drawn), deterministic from `seed`. Progress
 // lines (step, loss, samples/s, ETA) go to `log`. About 7 minutes for the
-// default size and 6 epochs on this machine's two cores.
+// default size and 6 epochs on this machine's two cores. Throws InputError
+// for an invalid config or one of 0 epochs.
 JointLifter trainJointLifter(const JointLifterConfig& config, const synth::SynthOptions& data, std::uint64_t seed,
                              std::ostream& log);
 
