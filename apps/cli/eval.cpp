@@ -26,6 +26,10 @@ class EvalCommand : public Command {
     sub->add_option("--prior-weight", options_.prior_weight, "Fitting: pull towards the lifted pose")
         ->capture_default_str()
         ->check(CLI::NonNegativeNumber);
+    sub->add_option("--refine-iterations", options_.refine_iterations,
+                    "Fitting: times the joints are read again near the fitted mannequin (0: off)")
+        ->capture_default_str()
+        ->check(CLI::Range(0, 10));
     sub->add_option("--joint-depth-blend", options_.joint_depth_blend,
                     "Fitting, for models with a joint lifter: its share of the depth (0: the network's own)")
         ->capture_default_str()

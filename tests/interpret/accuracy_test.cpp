@@ -14,18 +14,18 @@ namespace mannequin::interpret {
 namespace {
 
 // Measured at shipping (docs/model-card.md, interpreter-v9, read with the
-// mirror average and the joints read near each heatmap's peak) plus a
-// margin of about 10%.
-constexpr double kMaxPaMpjpeLimbs = 0.125;  // metres (measured 0.1138 on 150 sketches)
-constexpr double kMaxMpjpe = 0.124;         // metres (0.1128)
-constexpr double kMaxJoint2dPx = 15.4;      // pixels of a 512-pixel canvas (14.03)
-constexpr double kMaxChamfer = 0.060;       // metres (0.0541)
+// mirror average, the joints read near each heatmap's peak and read again
+// near the fit) plus a margin of about 10%.
+constexpr double kMaxPaMpjpeLimbs = 0.123;  // metres (measured 0.1121 on 150 sketches)
+constexpr double kMaxMpjpe = 0.122;         // metres (0.1114)
+constexpr double kMaxJoint2dPx = 14.3;      // pixels of a 512-pixel canvas (12.96)
+constexpr double kMaxChamfer = 0.059;       // metres (0.0537)
 // Limbs that truly leave the image plane by > 30% of their length and come
 // out pointing the right way (toward or away from the viewer); chance is 0.5.
 constexpr double kMinDepthSignAccuracy = 0.80;  // (0.871 of 776)
 // The same split drawn into images and traced back, as `infer` reads PNG
-// scans (measured 0.1151 on 150 sketches).
-constexpr double kMaxScanPaMpjpeLimbs = 0.127;
+// scans (measured 0.1128 on 150 sketches).
+constexpr double kMaxScanPaMpjpeLimbs = 0.124;
 
 const std::string kModel = std::string(MANNEQUIN_SOURCE_DIR) + "/models/interpreter.pt";
 
@@ -87,6 +87,20 @@ TEST(ShippedModel, MeetsItsThresholdsOnTheHeldOutStyleSplit) {
   EXPECT_NEAR(each, e.pa_mpjpe_limbs, 1e-9);
   for (std::size_t g = 0; g < e.by_view.size(); ++g) EXPECT_EQ(in_group[g], e.by_view[g].count) << e.by_view[g].view;
   EXPECT_EQ(e.toJson()["sketches"].size(), e.sketches.size());
+}
+
+// Reading each joint again near where the fit put it (where a heatmap
+// holds two candidates, the one the body's proportions agree with) puts the
+// joints closer to the drawn ones, and the limbs with them (on all 150:
+// 14.03 to 12.96 px, 0.1138 to 0.1121 m).
+TEST(ShippedModel, ReadingTheJointsAgainNearTheFitLandsThemCloserToTheDrawing) {
+  InterpretOptions once;
+  once.refine_iterations = 0;
+  const EvalResult refined = evaluateModel(kModel, heldOutStyle(), 80);
+  const EvalResult plain = evaluateModel(kModel, heldOutStyle(), 80, once);
+  RecordProperty("refine_gain_px_x100", int((plain.joint2d_px - refined.joint2d_px) * 100));
+  EXPECT_LT(refined.joint2d_px, plain.joint2d_px - 0.5);
+  EXPECT_LT(refined.pa_mpjpe_limbs, plain.pa_mpjpe_limbs);
 }
 
 // The budget for the shipped weights.

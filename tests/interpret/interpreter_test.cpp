@@ -252,15 +252,16 @@ TEST_F(TinyModel, AJointLifterJoinsATrainedNetworkAndMovesTheFittedDepth) {
   const body::JointPositions pa = body::forwardKinematics(skeleton, a.pose).position,
                              pb = body::forwardKinematics(skeleton, b.pose).position,
                              pp = body::forwardKinematics(skeleton, plain.pose).position;
-  double depth_moved = 0, image_moved = 0;
+  double depth_moved = 0, image_moved = 0, extent = 0;
   for (int j = 0; j < body::kJointCount; ++j) {
     EXPECT_LT((pa[j] - pp[j]).norm(), 1e-9) << "blend 0 answers as the model without a lifter";
     depth_moved = std::max(depth_moved, std::abs(pb[j].z() - pa[j].z()));
     image_moved += (b.project(pb[j]) - a.project(pa[j])).norm() / body::kJointCount;
+    extent = std::max(extent, (a.project(pa[j]) - a.project(pa[body::kPelvis])).norm());
   }
   EXPECT_TRUE(body::withinLimits(b.pose));
   EXPECT_GT(depth_moved, 0.005) << "metres";
-  EXPECT_LT(image_moved, 0.5 * (a.detected[body::kHead] - a.detected[body::kPelvis]).norm()) << "pixels";
+  EXPECT_LT(image_moved, 0.25 * extent) << "pixels: the mannequin stays on the drawing";
 }
 
 // A back view and a front view of the same figure draw the same lines, so

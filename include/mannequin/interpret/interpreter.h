@@ -6,9 +6,11 @@
 //   3. fitting: a weak-perspective camera from the lifted joints to the
 //      predicted 2D joints, then IK with 2D goals on every joint (weighted by
 //      confidence), joint limits and a pull towards the lifted pose, so the
-//      mannequin lines up with the drawing and keeps the lifted depth; with
-//      a joint lifter in the model (joint_lifter.h), the fitted 2D joints'
-//      depth as it reads them is blended in and the fit solved again
+//      mannequin lines up with the drawing and keeps the lifted depth; then
+//      each joint is read again from its heatmaps near where the fit put
+//      it, and the fit solved again (InterpretOptions::refine_iterations);
+//      with a joint lifter in the model (joint_lifter.h), the depth it reads
+//      from the fitted 2D joints is blended in and the fit solved again
 //   4. depth signs: a limb segment the fit leaves out of the image plane on
 //      the side the network's depth-sign head finds unlikely is mirrored to
 //      the other side (distal joint through the image plane, solved again
@@ -60,6 +62,18 @@ struct InterpretOptions {
   // strokes lands on the stronger one, not between them.
   int peak_window_cells = 2;
   int fit_iterations = 40;
+  // After the fit, each joint is read again from its heatmaps (the sketch's
+  // and, with mirror_average, the mirror image's, weighted by their mass
+  // there) over the cells within refine_window_cells of where the fitted
+  // mannequin puts it, and the fit is solved again; refine_iterations
+  // times (0: off). Where a heatmap holds two candidates, the one that
+  // agrees with the body's proportions wins: 1.1 px less 2D error and
+  // 1.7 mm on the limbs on the held-out-style splits, chosen on the
+  // training style (docs/model-card.md). A joint whose heatmaps hold at most
+  // refine_min_mass of their probability there keeps its detection.
+  int refine_iterations = 3;
+  int refine_window_cells = 3;
+  double refine_min_mass = 0.05;
   // Models with a joint lifter (joint_lifter.h): the share of its depth in
   // the answer's, in [0, 1], against the fit's own (the network's); 0 keeps
   // the fit's, as models without one do.
@@ -85,7 +99,9 @@ struct InterpretResult {
   // pixels: u = offset.x + scale * x, v = offset.y - scale * y.
   double scale = 1.0;
   Eigen::Vector2d offset = Eigen::Vector2d::Zero();
-  body::JointArray<Eigen::Vector2d> detected;  // network's 2D joints, input pixels
+  // The network's 2D joints, input pixels (read again near the fit with
+  // InterpretOptions::refine_iterations).
+  body::JointArray<Eigen::Vector2d> detected;
   body::JointArray<double> confidence{};       // [0, 1]
   // Per joint j: the network's probability that bone parent(j) -> j points
   // toward the viewer (0.5 without a depth-sign head; index 0 unused).
