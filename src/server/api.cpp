@@ -43,6 +43,8 @@ json healthJson(const ServerOptions& options, const json& model_metadata) {
                                        std::pair{"seconds", "training_seconds"}, std::pair{"format", "format"}}) {
     if (model_metadata.contains(key)) model_info[shown_as] = model_metadata[key];
   }
+  // A model that kept another's network (0 steps from init_from) says whose.
+  if (model_metadata.contains("init_from")) model_info["network_from"] = model_metadata["init_from"];
   return {{"status", "ok"},
           {"model", name},
           {"model_info", model_info},

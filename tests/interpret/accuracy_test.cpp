@@ -9,23 +9,24 @@
 #include <gtest/gtest.h>
 
 #include "mannequin/interpret/evaluation.h"
+#include "mannequin/interpret/training.h"
 
 namespace mannequin::interpret {
 namespace {
 
-// Measured at shipping (docs/model-card.md, interpreter-v9, read with the
+// Measured at shipping (docs/model-card.md, interpreter-v15, read with the
 // mirror average, the joints read near each heatmap's peak and read again
-// near the fit) plus a margin of about 10%.
-constexpr double kMaxPaMpjpeLimbs = 0.123;  // metres (measured 0.1121 on 150 sketches)
-constexpr double kMaxMpjpe = 0.122;         // metres (0.1114)
+// near the fit, the joint lifter's depth blended in) plus a margin of about 10%.
+constexpr double kMaxPaMpjpeLimbs = 0.122;  // metres (measured 0.1111 on 150 sketches)
+constexpr double kMaxMpjpe = 0.121;         // metres (0.1105)
 constexpr double kMaxJoint2dPx = 14.3;      // pixels of a 512-pixel canvas (12.96)
-constexpr double kMaxChamfer = 0.059;       // metres (0.0537)
+constexpr double kMaxChamfer = 0.059;       // metres (0.0533)
 // Limbs that truly leave the image plane by > 30% of their length and come
 // out pointing the right way (toward or away from the viewer); chance is 0.5.
 constexpr double kMinDepthSignAccuracy = 0.80;  // (0.871 of 776)
 // The same split drawn into images and traced back, as `infer` reads PNG
-// scans (measured 0.1128 on 150 sketches).
-constexpr double kMaxScanPaMpjpeLimbs = 0.124;
+// scans (measured 0.1117 on 150 sketches).
+constexpr double kMaxScanPaMpjpeLimbs = 0.123;
 
 const std::string kModel = std::string(MANNEQUIN_SOURCE_DIR) + "/models/interpreter.pt";
 
@@ -91,8 +92,8 @@ TEST(ShippedModel, MeetsItsThresholdsOnTheHeldOutStyleSplit) {
 
 // Reading each joint again near where the fit put it (where a heatmap
 // holds two candidates, the one the body's proportions agree with) puts the
-// joints closer to the drawn ones, and the limbs with them (on all 150:
-// 14.03 to 12.96 px, 0.1138 to 0.1121 m).
+// joints closer to the drawn ones, and the limbs with them (interpreter-v9
+// on all 150: 14.03 to 12.96 px, 0.1138 to 0.1121 m).
 TEST(ShippedModel, ReadingTheJointsAgainNearTheFitLandsThemCloserToTheDrawing) {
   InterpretOptions once;
   once.refine_iterations = 0;
@@ -101,6 +102,19 @@ TEST(ShippedModel, ReadingTheJointsAgainNearTheFitLandsThemCloserToTheDrawing) {
   RecordProperty("refine_gain_px_x100", int((plain.joint2d_px - refined.joint2d_px) * 100));
   EXPECT_LT(refined.joint2d_px, plain.joint2d_px - 0.5);
   EXPECT_LT(refined.pa_mpjpe_limbs, plain.pa_mpjpe_limbs);
+}
+
+// The shipped model carries a joint lifter (depth from the fitted 2D joints
+// alone), and blending its depth in reads the limbs better than the
+// network's depth alone (interpreter-v15 on all 150: 0.1121 to 0.1111 m).
+TEST(ShippedModel, ItsJointLifterReadsTheLimbsBetter) {
+  ASSERT_TRUE(loadJointLifter(kModel));
+  InterpretOptions network_depth;
+  network_depth.joint_depth_blend = 0;
+  const EvalResult blended = evaluateModel(kModel, heldOutStyle(), 80);
+  const EvalResult alone = evaluateModel(kModel, heldOutStyle(), 80, network_depth);
+  EXPECT_LT(blended.pa_mpjpe_limbs, alone.pa_mpjpe_limbs);
+  EXPECT_NEAR(blended.joint2d_px, alone.joint2d_px, 1e-9) << "the blend changes the depth, not the 2D reading";
 }
 
 // The budget for the shipped weights.

@@ -137,6 +137,10 @@ TEST_F(ServerTest, HealthNamesTheModelAndTheLimits) {
   EXPECT_EQ(health["status"], "ok");
   EXPECT_EQ(health["model"], interpreter_->metadata()["name"]);
   EXPECT_FALSE(health["model"].get<std::string>().empty());
+  // A model that kept another's network says whose (the shipped one keeps v9's).
+  if (interpreter_->metadata().contains("init_from")) {
+    EXPECT_EQ(health["model_info"]["network_from"]["name"], interpreter_->metadata()["init_from"]["name"]);
+  }
   EXPECT_TRUE(health["version"].is_string() && !health["version"].get<std::string>().empty());
   EXPECT_EQ(health["limits"]["max_body_bytes"], 8u << 20);
   EXPECT_EQ(health["limits"]["max_strokes"], 2000);
