@@ -12,8 +12,9 @@
 // 656,000 sketches in its two hours. The interpreter (interpreter.h)
 // blends the depth it reads from the fitted mannequin's 2D joints into the
 // fit. With exact 2D joints that depth is far better than the network's;
-// with the network's 2D reading it is about the same (docs/model-card.md,
-// interpreter-v15), so the shipped model has none.
+// with the network's 2D reading it adds about a millimetre on the limbs,
+// more the better that reading is (docs/model-card.md, "The joint lifter";
+// the shipped interpreter-v15 has one).
 //
 // Frame and units, in and out: image-plane joints x right, y up, relative
 // to the pelvis, divided by the figure's 2D radius r (the RMS distance of
