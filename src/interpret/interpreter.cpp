@@ -176,26 +176,6 @@ NetworkReading averaged(const NetworkReading& a, const NetworkReading& b, double
   return r;
 }
 
-// One heatmap's probability-weighted mean of the cells within `window`
-// cells of `centre` (both in raster pixels; the map is H x H over an S-pixel
-// raster); *mass is the probability those cells hold.
-Eigen::Vector2d windowedMean(const torch::TensorAccessor<float, 2>& map, int S, const Eigen::Vector2d& centre,
-                             int window, double* mass) {
-  const int H = int(map.size(0));
-  const int cx = int(std::floor(centre.x() / S * H)), cy = int(std::floor(centre.y() / S * H));
-  double m = 0;
-  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
-  for (int y = std::max(0, cy - window); y <= std::min(H - 1, cy + window); ++y) {
-    for (int x = std::max(0, cx - window); x <= std::min(H - 1, cx + window); ++x) {
-      const double p = map[y][x];
-      m += p;
-      sum += p * Eigen::Vector2d((x + 0.5) / H * S, (y + 0.5) / H * S);
-    }
-  }
-  *mass = m;
-  return m > 0 ? Eigen::Vector2d(sum / m) : centre;
-}
-
 // Each stroke's body part: a vote of the mask labels under its visible nodes.
 std::vector<std::optional<body::BodyPart>> strokeParts(const sketch::Sketch& input, const torch::Tensor& mask_logits,
                                                        const sketch::SimilarityTransform& to_raster, int S) {
@@ -362,26 +342,33 @@ InterpretResult Interpreter::interpret(const sketch::Sketch& input, const Interp
   // two candidates (two strokes, a left/right doubt) the one the body's
   // proportions agree with wins; then the fit is solved again.
   if (options.fit && options.refine_iterations > 0) {
-    const int64_t readings = out.heatmap_logits.size(0), H = out.heatmap_logits.size(2);
-    const torch::Tensor probability =
-        torch::softmax(out.heatmap_logits.reshape({readings, body::kJointCount, H * H}), 2)
-            .reshape({readings, body::kJointCount, H, H})
-            .contiguous();
-    const auto maps = probability.accessor<float, 4>();
+    const int64_t readings = out.heatmap_logits.size(0);
     for (int iteration = 0; iteration < options.refine_iterations; ++iteration) {
+      // Where the fit puts each joint, in [-1, 1] over the raster; the
+      // mirror image's reading (if any) looks for the mirror joint at the
+      // mirrored point.
       const body::JointTransforms fk = body::forwardKinematics(skeleton, r.pose);
+      torch::Tensor centres = torch::empty({readings, body::kJointCount, 2});
+      auto c = centres.accessor<float, 3>();
       for (int j = 0; j < body::kJointCount; ++j) {
-        const Eigen::Vector2d fitted = camera.project(fk.position[j]);  // raster pixels
-        double mass = 0, mirror_mass = 0;
-        const Eigen::Vector2d a = windowedMean(maps[0][j], S, fitted, options.refine_window_cells, &mass);
-        Eigen::Vector2d b = a;
-        if (readings > 1) {  // the mirror image's map of the mirror joint, mapped back
-          b = windowedMean(maps[1][body::mirroredJoint(j)], S, {S - fitted.x(), fitted.y()},
-                           options.refine_window_cells, &mirror_mass);
-          b.x() = S - b.x();
+        const Eigen::Vector2d fitted = camera.project(fk.position[j]) / S * 2 - Eigen::Vector2d::Ones();
+        c[0][j][0] = float(fitted.x());
+        c[0][j][1] = float(fitted.y());
+        if (readings > 1) {
+          c[1][body::mirroredJoint(j)][0] = float(-fitted.x());
+          c[1][body::mirroredJoint(j)][1] = float(fitted.y());
         }
+      }
+      const WindowedJoints near = softArgmaxNear(out.heatmap_logits, centres, options.refine_window_cells);
+      const auto xy = near.joints.accessor<float, 3>();
+      const auto m = near.mass.accessor<float, 2>();
+      for (int j = 0; j < body::kJointCount; ++j) {
+        const int k = body::mirroredJoint(j);
+        const double mass = m[0][j], mirror_mass = readings > 1 ? m[1][k] : 0.0;
         if (mass + mirror_mass <= options.refine_min_mass) continue;  // nothing drawn there: keep the detection
-        detected_raster[j] = (mass * a + mirror_mass * b) / (mass + mirror_mass);
+        Eigen::Vector2d joint = mass * Eigen::Vector2d(xy[0][j][0], xy[0][j][1]);
+        if (readings > 1) joint += mirror_mass * Eigen::Vector2d(-xy[1][k][0], xy[1][k][1]);  // mapped back
+        detected_raster[j] = (joint / (mass + mirror_mass) + Eigen::Vector2d::Ones()) / 2 * S;
         r.detected[j] = to_raster.applyInverse(detected_raster[j]);
       }
       kinematics::IkProblem problem;

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "config_fields.h"
-#include "progress.h"
+#include "training_loop.h"
 
 #include "mannequin/body/forward_kinematics.h"
 #include "mannequin/core/error.h"
@@ -181,8 +181,7 @@ JointLifter trainJointLifter(const JointLifterConfig& config, const synth::Synth
   for (int step = 0; step < total; ++step) {
     if (step % per_epoch == 0) std::shuffle(order.begin(), order.end(), rng);
     const double t = double(step) / total;
-    const double lr = config.min_learning_rate +
-                      0.5 * (config.learning_rate - config.min_learning_rate) * (1 + std::cos(std::numbers::pi * t));
+    const double lr = detail::cosineDecay(config.learning_rate, config.min_learning_rate, t);
     for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
     for (int b = 0; b < B; ++b) {
       const int n = order[size_t(step % per_epoch) * B + b];

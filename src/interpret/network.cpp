@@ -177,6 +177,21 @@ InterpreterNetImpl::InterpreterNetImpl(const NetworkConfig& c)
 
 namespace {
 
+// Per map, the cells within `window_cells` of cell (row, col): [B, J, H, H]
+// booleans; row and col are integer [B, J, 1, 1].
+torch::Tensor cellsNear(const torch::Tensor& row, const torch::Tensor& col, int64_t H, int window_cells) {
+  const torch::Tensor cells = torch::arange(H, row.options());
+  return ((cells.view({1, 1, H, 1}) - row).abs() <= window_cells) &
+         ((cells.view({1, 1, 1, H}) - col).abs() <= window_cells);
+}
+
+// The probability-weighted mean cell centre of maps [B, J, H, H] that sum
+// to 1 -> [B, J, 2] in [-1, 1] (x right, y down).
+torch::Tensor cellMean(const torch::Tensor& prob) {
+  const torch::Tensor grid = detail::heatmapCellCentres(prob.size(2), prob.options());
+  return torch::stack({(prob.sum(2) * grid).sum(2), (prob.sum(3) * grid).sum(2)}, 2);
+}
+
 // The soft-argmax of heatmap probabilities [B, J, H, H] -> [B, J, 2]
 // (softArgmax in network.h): over the whole map, or, for window_cells > 0,
 // over the cells near each map's peak with their probabilities renormalised.
@@ -184,14 +199,10 @@ torch::Tensor meanCellCentre(torch::Tensor prob, int window_cells) {
   const int64_t B = prob.size(0), J = prob.size(1), H = prob.size(2);
   if (window_cells > 0) {
     const torch::Tensor peak = prob.view({B, J, H * H}).argmax(2).view({B, J, 1, 1});
-    const torch::Tensor cells = torch::arange(H, peak.options());
-    const torch::Tensor near = ((cells.view({1, 1, H, 1}) - peak.div(H, "floor")).abs() <= window_cells) &
-                               ((cells.view({1, 1, 1, H}) - peak.remainder(H)).abs() <= window_cells);
-    prob = prob * near;
+    prob = prob * cellsNear(peak.div(H, "floor"), peak.remainder(H), H, window_cells);
     prob = prob / prob.sum({2, 3}, /*keepdim=*/true);  // > 0: the peak cell is in its window
   }
-  const torch::Tensor grid = detail::heatmapCellCentres(H, prob.options());
-  return torch::stack({(prob.sum(2) * grid).sum(2), (prob.sum(3) * grid).sum(2)}, 2);
+  return cellMean(prob);
 }
 
 }  // namespace
@@ -265,6 +276,19 @@ NetworkOutput InterpreterNetImpl::forward(const torch::Tensor& raster) {
 torch::Tensor softArgmax(const torch::Tensor& heatmap_logits, int window_cells) {
   const int64_t B = heatmap_logits.size(0), J = heatmap_logits.size(1), H = heatmap_logits.size(2);
   return meanCellCentre(torch::softmax(heatmap_logits.view({B, J, H * H}), 2).view({B, J, H, H}), window_cells);
+}
+
+WindowedJoints softArgmaxNear(const torch::Tensor& heatmap_logits, const torch::Tensor& centres, int window_cells) {
+  const int64_t B = heatmap_logits.size(0), J = heatmap_logits.size(1), H = heatmap_logits.size(2);
+  const torch::Tensor prob = torch::softmax(heatmap_logits.reshape({B, J, H * H}), 2).reshape({B, J, H, H});
+  const torch::Tensor cell = ((centres + 1) / 2 * H).floor().to(torch::kLong);  // [B, J, 2]: column, row
+  const torch::Tensor row = cell.select(2, 1).view({B, J, 1, 1}), col = cell.select(2, 0).view({B, J, 1, 1});
+  const torch::Tensor near = prob * cellsNear(row, col, H, window_cells);
+  WindowedJoints out;
+  out.mass = near.sum({2, 3});
+  const torch::Tensor empty = (out.mass <= 0).unsqueeze(2);
+  out.joints = torch::where(empty, centres, cellMean(near / out.mass.clamp_min(1e-30).view({B, J, 1, 1})));
+  return out;
 }
 
 torch::Tensor sampleFeatures(const torch::Tensor& features, const torch::Tensor& points) {

@@ -2,7 +2,7 @@
 
 #include "config_fields.h"
 #include "heatmap_grid.h"
-#include "progress.h"
+#include "training_loop.h"
 
 #include <cairo.h>
 #include <malloc.h>
@@ -262,7 +262,7 @@ void keepLargeBuffersForReuse() {
 double learningRate(const TrainConfig& c, int step) {
   if (step < c.warmup_steps) return c.learning_rate * (step + 1) / c.warmup_steps;
   const double t = double(step - c.warmup_steps) / std::max(1, c.steps - c.warmup_steps);
-  return c.min_learning_rate + 0.5 * (c.learning_rate - c.min_learning_rate) * (1 + std::cos(std::numbers::pi * t));
+  return detail::cosineDecay(c.learning_rate, c.min_learning_rate, t);
 }
 
 // Copies parameters and buffers (batch-norm statistics) whose names and
@@ -644,6 +644,7 @@ TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log) {
   torch::optim::Adam optimizer(net->parameters(), torch::optim::AdamOptions(config.learning_rate));
   int step = 0;
   double elapsed_before = 0;
+  json init_metadata;  // of init_from, read once, for the saved model's metadata
   if (resume && fs::exists(state_file)) {
     std::ifstream in(state_file);
     const json state = json::parse(in);
@@ -652,9 +653,10 @@ TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log) {
     torch::load(net, checkpoint.string());
     torch::load(optimizer, optimizer_file.string());
     log << "resuming " << config.name << " at step " << step << "\n";
+    if (!config.init_from.empty() && fs::exists(config.init_from)) loadModel(config.init_from, &init_metadata);
   } else {
     if (!config.init_from.empty()) {
-      const int copied = copyMatchingWeights(*loadModel(config.init_from), *net);
+      const int copied = copyMatchingWeights(*loadModel(config.init_from, &init_metadata), *net);
       log << "started from " << config.init_from << ": " << copied << " tensors copied\n";
     }
     std::ofstream header(log_csv);
@@ -731,11 +733,11 @@ TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log) {
   json metadata = {
       {"name", config.name}, {"steps", config.steps}, {"seconds", summary.seconds}, {"train_config", config.toJson()}};
   if (joint_lifter) metadata["joint_lifter_seconds"] = lifter_seconds;
-  if (!config.init_from.empty() && fs::exists(config.init_from)) {
-    json from;
-    loadModel(config.init_from, &from);
-    metadata["init_from"] = {{"path", config.init_from}, {"name", from.value("name", "")},
-                             {"steps", from.value("steps", 0)}, {"seconds", from.value("seconds", 0.0)}};
+  if (init_metadata.is_object()) {
+    metadata["init_from"] = {{"path", config.init_from},
+                             {"name", init_metadata.value("name", "")},
+                             {"steps", init_metadata.value("steps", 0)},
+                             {"seconds", init_metadata.value("seconds", 0.0)}};
   }
   if (averages.empty()) {
     saveModel(config.model_out, net, metadata, joint_lifter);

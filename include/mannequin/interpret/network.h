@@ -99,6 +99,16 @@ bool bfloat16Available();
 // on the stronger one, not between them.
 torch::Tensor softArgmax(const torch::Tensor& heatmap_logits, int window_cells = 0);
 
+// The soft-argmax over the (2w + 1)^2 cells around given points instead of
+// each map's peak (w = window_cells): logits [B, J, H, H], centres [B, J, 2]
+// in [-1, 1] (x right, y down) -> joints [B, J, 2] in the same frame, and
+// mass [B, J], the probability those cells hold (a map with none there
+// answers its centre). The interpreter reads each joint again near the fit.
+struct WindowedJoints {
+  torch::Tensor joints, mass;
+};
+WindowedJoints softArgmaxNear(const torch::Tensor& heatmap_logits, const torch::Tensor& centres, int window_cells);
+
 // Decoder features sampled at points: features [B, C, H, W], points
 // [B, N, 2] in [-1, 1] (x right, y down) -> [B, N, C] (bilinear).
 torch::Tensor sampleFeatures(const torch::Tensor& features, const torch::Tensor& points);
