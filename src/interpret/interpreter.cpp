@@ -402,8 +402,8 @@ InterpretResult Interpreter::interpret(const sketch::Sketch& input, const Interp
   }
   // The other depth reading of a segment: its distal joint mirrored through
   // the image plane at its proximal joint, solved again against the 2D
-  // goals. Empty if the limits do not allow it; else the pose and its mean
-  // 2D miss in raster pixels.
+  // goals with only that limb free. Empty if the limits do not allow it;
+  // else the pose and its mean 2D miss in raster pixels.
   struct Mirrored {
     body::Pose pose;
     double miss;
@@ -414,13 +414,33 @@ InterpretResult Interpreter::interpret(const sketch::Sketch& input, const Interp
     const Eigen::Vector3d d = fk.position[seg.distal] - p;
     kinematics::IkProblem problem;
     problem.reference = from;
-    problem.goals.push_back(kinematics::positionGoal(seg.distal, p + Eigen::Vector3d(d.x(), d.y(), -d.z()), 10.0 * s_raster));
+    // The proximal joint held, the distal one at its reflection (the same
+    // image point): metres weighted as ten raster pixels, so the goals
+    // outweigh the 2D ones, which keep the rest of the limb on the drawing.
+    const double weight = 10.0 * s_raster * s_raster;
+    problem.goals.push_back(kinematics::positionGoal(seg.proximal, p, weight));
+    problem.goals.push_back(kinematics::positionGoal(seg.distal, p + Eigen::Vector3d(d.x(), d.y(), -d.z()), weight));
+    // Only the limb moves: the segment's joint and those below it (parents
+    // precede children), and for a forearm or shin (whose elbow or knee
+    // bends one way only) the shoulder or hip too, to turn the upper limb
+    // about its axis. The rest of the figure stays where the fit put it.
+    problem.free_translation = false;
+    problem.free_joints.fill(false);
+    problem.free_joints[seg.proximal] = true;
+    for (int j = seg.proximal + 1; j < body::kJointCount; ++j) {
+      problem.free_joints[j] = problem.free_joints[body::jointParent(j)];
+    }
+    const int upper = body::jointParent(seg.proximal);
+    for (const int turns : {body::kLeftShoulder, body::kRightShoulder, body::kLeftHip, body::kRightHip}) {
+      if (upper == turns) problem.free_joints[upper] = true;
+    }
+    const size_t limb_goals = problem.goals.size();
     for (const kinematics::IkGoal& g : imageGoals()) problem.goals.push_back(g);
     const kinematics::IkResult solved = solver.solve(from, problem);
     if (outOfPlane(body::forwardKinematics(skeleton, solved.pose), seg) * d.z() >= 0) return std::nullopt;
     double miss = 0;
-    for (size_t g = 1; g < solved.goal_errors.size(); ++g) miss += solved.goal_errors[g];
-    miss /= std::max<size_t>(1, solved.goal_errors.size() - 1);
+    for (size_t g = limb_goals; g < solved.goal_errors.size(); ++g) miss += solved.goal_errors[g];
+    miss /= double(std::max<size_t>(1, solved.goal_errors.size() - limb_goals));
     return Mirrored{solved.pose, miss};
   };
   // Depth signs: where the fit leaves a segment clearly out of the image

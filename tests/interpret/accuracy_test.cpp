@@ -3,12 +3,16 @@
 // thresholds sit a margin above what the model measured when it shipped
 // (docs/model-card.md), so a regression in the model, the renderer, the
 // normalisation or the fitting fails here.
+#include <algorithm>
 #include <filesystem>
+#include <map>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "mannequin/interpret/evaluation.h"
+#include "mannequin/interpret/interpreter.h"
 #include "mannequin/interpret/training.h"
 
 namespace mannequin::interpret {
@@ -115,6 +119,56 @@ TEST(ShippedModel, ItsJointLifterReadsTheLimbsBetter) {
   const EvalResult alone = evaluateModel(kModel, heldOutStyle(), 80, network_depth);
   EXPECT_LT(blended.pa_mpjpe_limbs, alone.pa_mpjpe_limbs);
   EXPECT_NEAR(blended.joint2d_px, alone.joint2d_px, 1e-9) << "the blend changes the depth, not the 2D reading";
+}
+
+// A limb drawn foreshortened may point toward the viewer or away: the
+// alternatives offer the other way for such limbs, each drawing the same
+// lines as the answer with the named limb turned through the image plane.
+// One of the offered poses is often better than the answer (interpreter-v15
+// on all 150: 0.1003 m for the best offered, against 0.1109 for the answer).
+TEST(ShippedModel, OffersForeshortenedLimbsTurnedTheOtherWayInDepth) {
+  const std::map<std::string, std::pair<int, int>> segments = {
+      {"left upper arm", {body::kLeftShoulder, body::kLeftElbow}},
+      {"left forearm", {body::kLeftElbow, body::kLeftWrist}},
+      {"right upper arm", {body::kRightShoulder, body::kRightElbow}},
+      {"right forearm", {body::kRightElbow, body::kRightWrist}},
+      {"left thigh", {body::kLeftHip, body::kLeftKnee}},
+      {"left shin", {body::kLeftKnee, body::kLeftAnkle}},
+      {"right thigh", {body::kRightHip, body::kRightKnee}},
+      {"right shin", {body::kRightKnee, body::kRightAnkle}}};
+  Interpreter interpreter(kModel);
+  synth::SampleGenerator split(heldOutStyle());
+  int limb_alternatives = 0;
+  for (int i = 0; i < 20; ++i) {
+    const InterpretResult r = interpreter.interpret(split.generate(std::uint64_t(i)).drawn.rendered.sketch);
+    const body::Skeleton skeleton = body::Skeleton::fromShape(r.shape);
+    const body::JointPositions answer = body::forwardKinematics(skeleton, r.pose).position;
+    double extent = 0;
+    for (const Eigen::Vector3d& p : answer) extent = std::max(extent, (r.project(p) - r.project(answer[0])).norm());
+    for (const Alternative& a : r.alternatives) {
+      if (a.description.find("whole figure") != std::string::npos) continue;
+      const auto named = std::find_if(segments.begin(), segments.end(),
+                                      [&](const auto& s) { return a.description.rfind(s.first + " ", 0) == 0; });
+      ASSERT_NE(named, segments.end()) << a.description;
+      ++limb_alternatives;
+      const auto [proximal, distal] = named->second;
+      const body::JointPositions turned = body::forwardKinematics(skeleton, a.pose).position;
+      const double before = answer[distal].z() - answer[proximal].z();
+      const double after = turned[distal].z() - turned[proximal].z();
+      EXPECT_LT(before * after, 0) << a.description << ": the limb crosses the image plane";
+      EXPECT_EQ(a.description.find("away") != std::string::npos, after < 0) << a.description;
+      EXPECT_TRUE(body::withinLimits(a.pose)) << a.description;
+      double moved = 0;  // input pixels, mean over the joints
+      for (int j = 0; j < body::kJointCount; ++j) {
+        moved += (r.project(turned[j]) - r.project(answer[j])).norm() / body::kJointCount;
+      }
+      EXPECT_LT(moved, 0.05 * extent) << a.description << ": the same drawing";
+    }
+  }
+  EXPECT_GE(limb_alternatives, 15) << "of 20 sketches' alternatives (3 each)";
+  const EvalResult e = evaluateModel(kModel, heldOutStyle(), 80);
+  RecordProperty("best_offered_gain_mm", int((e.pa_mpjpe_limbs - e.best_offered_pa_mpjpe_limbs) * 1000));
+  EXPECT_LT(e.best_offered_pa_mpjpe_limbs, e.pa_mpjpe_limbs - 0.005) << "metres: an offered pose is often better";
 }
 
 // The budget for the shipped weights.
