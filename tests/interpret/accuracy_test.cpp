@@ -21,15 +21,15 @@ namespace {
 // Measured at shipping (docs/model-card.md, interpreter-v15, read with the
 // mirror average, the joints read near each heatmap's peak and read again
 // near the fit, the joint lifter's depth blended in) plus a margin of about 10%.
-constexpr double kMaxPaMpjpeLimbs = 0.122;  // metres (measured 0.1111 on 150 sketches)
-constexpr double kMaxMpjpe = 0.121;         // metres (0.1105)
+constexpr double kMaxPaMpjpeLimbs = 0.122;  // metres (measured 0.1109 on 150 sketches)
+constexpr double kMaxMpjpe = 0.121;         // metres (0.1104)
 constexpr double kMaxJoint2dPx = 14.3;      // pixels of a 512-pixel canvas (12.96)
 constexpr double kMaxChamfer = 0.059;       // metres (0.0533)
 // Limbs that truly leave the image plane by > 30% of their length and come
 // out pointing the right way (toward or away from the viewer); chance is 0.5.
-constexpr double kMinDepthSignAccuracy = 0.80;  // (0.871 of 776)
+constexpr double kMinDepthSignAccuracy = 0.80;  // (0.872 of 776)
 // The same split drawn into images and traced back, as `infer` reads PNG
-// scans (measured 0.1117 on 150 sketches).
+// scans (measured 0.1106 on 150 sketches).
 constexpr double kMaxScanPaMpjpeLimbs = 0.123;
 
 const std::string kModel = std::string(MANNEQUIN_SOURCE_DIR) + "/models/interpreter.pt";
