@@ -459,7 +459,9 @@ InterpretResult Interpreter::interpret(const sketch::Sketch& input, const Interp
     }
   }
   // Alternatives: the other reading of each clearly foreshortened segment,
-  // ranked by the network's probability of that reading and the 2D fit.
+  // ranked by the network's probability of that reading and the 2D fit,
+  // and always the whole figure turned around (the doubt a drawing leaves
+  // most often: a back view read as a front view), which keeps its slot.
   if (options.max_alternatives > 0) {
     const body::JointTransforms fk = body::forwardKinematics(skeleton, r.pose);
     struct Candidate {
@@ -473,7 +475,7 @@ InterpretResult Interpreter::interpret(const sketch::Sketch& input, const Interp
     }
     std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) { return a.p_other > b.p_other; });
     for (const Candidate& c : candidates) {
-      if (int(r.alternatives.size()) >= options.max_alternatives) break;
+      if (int(r.alternatives.size()) >= options.max_alternatives - 1) break;
       std::optional<Mirrored> m = mirror(r.pose, *c.seg);
       if (!m) continue;
       Alternative a;
@@ -485,7 +487,6 @@ InterpretResult Interpreter::interpret(const sketch::Sketch& input, const Interp
     }
     r.alternatives.push_back(facingFlip(r.pose, fk, toward_viewer));
     std::sort(r.alternatives.begin(), r.alternatives.end(), [](const Alternative& a, const Alternative& b) { return a.score > b.score; });
-    if (int(r.alternatives.size()) > options.max_alternatives) r.alternatives.resize(size_t(options.max_alternatives));
   }
   // Camera into input pixels.
   r.scale = camera.scale / to_raster.scale;

@@ -125,7 +125,7 @@ TEST(ShippedModel, ItsJointLifterReadsTheLimbsBetter) {
 // alternatives offer the other way for such limbs, each drawing the same
 // lines as the answer with the named limb turned through the image plane.
 // One of the offered poses is often better than the answer (interpreter-v15
-// on all 150: 0.1003 m for the best offered, against 0.1109 for the answer).
+// on all 150: 0.0987 m for the best offered, against 0.1109 for the answer).
 TEST(ShippedModel, OffersForeshortenedLimbsTurnedTheOtherWayInDepth) {
   const std::map<std::string, std::pair<int, int>> segments = {
       {"left upper arm", {body::kLeftShoulder, body::kLeftElbow}},
@@ -145,6 +145,11 @@ TEST(ShippedModel, OffersForeshortenedLimbsTurnedTheOtherWayInDepth) {
     const body::JointPositions answer = body::forwardKinematics(skeleton, r.pose).position;
     double extent = 0;
     for (const Eigen::Vector3d& p : answer) extent = std::max(extent, (r.project(p) - r.project(answer[0])).norm());
+    EXPECT_LE(r.alternatives.size(), 3u);
+    EXPECT_EQ(std::count_if(r.alternatives.begin(), r.alternatives.end(),
+                            [](const Alternative& a) { return a.description.find("whole figure") != std::string::npos; }),
+              1)
+        << "the figure turned around is always offered";
     for (const Alternative& a : r.alternatives) {
       if (a.description.find("whole figure") != std::string::npos) continue;
       const auto named = std::find_if(segments.begin(), segments.end(),
@@ -165,7 +170,7 @@ TEST(ShippedModel, OffersForeshortenedLimbsTurnedTheOtherWayInDepth) {
       EXPECT_LT(moved, 0.05 * extent) << a.description << ": the same drawing";
     }
   }
-  EXPECT_GE(limb_alternatives, 15) << "of 20 sketches' alternatives (3 each)";
+  EXPECT_GE(limb_alternatives, 15) << "of 20 sketches' alternatives (2 limbs each at most)";
   const EvalResult e = evaluateModel(kModel, heldOutStyle(), 80);
   RecordProperty("best_offered_gain_mm", int((e.pa_mpjpe_limbs - e.best_offered_pa_mpjpe_limbs) * 1000));
   EXPECT_LT(e.best_offered_pa_mpjpe_limbs, e.pa_mpjpe_limbs - 0.005) << "metres: an offered pose is often better";

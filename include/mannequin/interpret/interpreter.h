@@ -40,7 +40,7 @@ namespace mannequin::interpret {
 
 struct InterpretOptions {
   bool fit = true;                // run step 3 (else the lifted pose is returned)
-  int max_alternatives = 3;       // step 4; 0 to skip
+  int max_alternatives = 3;       // step 4; 0 to skip; one of them is always the figure turned around
   // Pull towards the lifted pose per rad^2, against 2D residuals measured in
   // metres at the fitted scale (kinematics::imageGoal). Small values make
   // the mannequin follow the detected 2D joints closely; 0.1 was best on the
