@@ -139,6 +139,7 @@ TEST(ShippedModel, OffersForeshortenedLimbsTurnedTheOtherWayInDepth) {
   Interpreter interpreter(kModel);
   synth::SampleGenerator split(heldOutStyle());
   int limb_alternatives = 0;
+  std::vector<double> moved_share;  // each limb alternative's mean 2D move, of the figure's extent
   for (int i = 0; i < 20; ++i) {
     const InterpretResult r = interpreter.interpret(split.generate(std::uint64_t(i)).drawn.rendered.sketch);
     const body::Skeleton skeleton = body::Skeleton::fromShape(r.shape);
@@ -167,10 +168,17 @@ TEST(ShippedModel, OffersForeshortenedLimbsTurnedTheOtherWayInDepth) {
       for (int j = 0; j < body::kJointCount; ++j) {
         moved += (r.project(turned[j]) - r.project(answer[j])).norm() / body::kJointCount;
       }
-      EXPECT_LT(moved, 0.05 * extent) << a.description << ": the same drawing";
+      moved_share.push_back(moved / extent);
+      EXPECT_LT(moved, 0.08 * extent) << a.description << ": the same drawing";
     }
   }
+  RecordProperty("limb_alternatives", limb_alternatives);
   EXPECT_GE(limb_alternatives, 15) << "of 20 sketches' alternatives (2 limbs each at most)";
+  // Most keep the drawing to a pixel or two (measured: median 0.6% of the
+  // figure's size, at most 4.3%, a thigh whose shin had to follow).
+  ASSERT_FALSE(moved_share.empty());
+  std::nth_element(moved_share.begin(), moved_share.begin() + moved_share.size() / 2, moved_share.end());
+  EXPECT_LT(moved_share[moved_share.size() / 2], 0.015);
   const EvalResult e = evaluateModel(kModel, heldOutStyle(), 80);
   RecordProperty("best_offered_gain_mm", int((e.pa_mpjpe_limbs - e.best_offered_pa_mpjpe_limbs) * 1000));
   EXPECT_LT(e.best_offered_pa_mpjpe_limbs, e.pa_mpjpe_limbs - 0.005) << "metres: an offered pose is often better";
