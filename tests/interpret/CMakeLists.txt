@@ -2,4 +2,3 @@ mannequin_add_test(interpret_test SOURCES network_test.cpp interpreter_test.cpp 
                    LIBS mannequin::interpret)
 # The shipped model against its accuracy thresholds on the held-out-style split.
 mannequin_add_test(interpret_accuracy_test SOURCES accuracy_test.cpp LIBS mannequin::interpret LABEL accuracy)
-mannequin_add_test(probe_facing2 SOURCES ${CMAKE_SOURCE_DIR}/runs/probes/facing2.cpp LIBS mannequin::interpret)
