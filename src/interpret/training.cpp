@@ -53,6 +53,8 @@ synth::SynthOptions trainingSynthOptions(const TrainConfig& c, std::uint64_t see
   o.augment.severity *= c.severity;
   o.hidden_lines_probability = c.hidden_lines_probability;
   o.primitives.two_piece_torso = c.two_piece_torso;
+  o.cameras.front_share = c.camera_front_share;
+  o.cameras.three_quarter_share = c.camera_three_quarter_share;
   o.raster = true;
   o.raster_options.size = c.network.raster_size;
   o.mask_size = c.network.heatmapSize();
@@ -403,6 +405,10 @@ bool TrainConfig::isValid(std::string* why) const {
   if (!(severity >= 0 && severity <= 3) || !(hidden_lines_probability >= 0 && hidden_lines_probability <= 1)) {
     return fail("severity must be in [0, 3] and hidden_lines_probability in [0, 1]");
   }
+  if (!(camera_front_share >= 0 && camera_three_quarter_share >= 0 &&
+        camera_front_share + camera_three_quarter_share <= 1)) {
+    return fail("camera_front_share and camera_three_quarter_share must be >= 0 and add up to at most 1");
+  }
   if (run_dir.empty() || model_out.empty()) return fail("run_dir and model_out must be set");
   if (ema_every < 1 || std::any_of(ema_decays.begin(), ema_decays.end(), [](double d) { return !(d > 0 && d < 1); })) {
     return fail("ema_decays must each be in (0, 1) and ema_every >= 1");
@@ -430,6 +436,8 @@ void visitFields(Config& c, Visit&& visit) {
   visit("severity", c.severity);
   visit("hidden_lines_probability", c.hidden_lines_probability);
   visit("two_piece_torso", c.two_piece_torso);
+  visit("camera_front_share", c.camera_front_share);
+  visit("camera_three_quarter_share", c.camera_three_quarter_share);
   visit("threads", c.threads);
   visit("checkpoint_every", c.checkpoint_every);
   visit("log_every", c.log_every);

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <sstream>
 #include <thread>
 
@@ -495,6 +496,28 @@ TEST(TrainConfig, ReadsJsonAndRejectsMistakes) {
   EXPECT_NE(errorOf(R"({"network": {"raster": 96}})").find("unknown field \"raster\""), std::string::npos);
   EXPECT_THROW(TrainConfig::fromJson(nlohmann::json::parse(R"({"network": {"raster_size": 100}})")), InputError);
   EXPECT_THROW(TrainConfig::fromJson(nlohmann::json::parse(R"({"loss": {"joints4d": 1}})")), InputError);
+  EXPECT_NE(errorOf(R"({"camera_front_share": 0.7, "camera_three_quarter_share": 0.5})").find("add up to at most 1"),
+            std::string::npos);
+}
+
+// The camera shares reach the training data (and the joint lifter's and
+// eval --style training's cameras with it): with fewer front and
+// three-quarter views, more figures are seen from behind.
+TEST(TrainConfig, CameraSharesDecideHowManyBackViewsTrainingSees) {
+  auto backViewShare = [](const TrainConfig& c) {
+    const synth::SynthOptions o = trainingSynthOptions(c, 5);
+    std::mt19937_64 rng(5);
+    int back = 0;
+    const int n = 4000;
+    for (int i = 0; i < n; ++i) back += std::abs(synth::sampleCamera(o.cameras, rng).azimuth_deg) > 115;
+    return double(back) / n;
+  };
+  TrainConfig defaults, more_backs;
+  more_backs.camera_front_share = 0.3;
+  more_backs.camera_three_quarter_share = 0.2;
+  const double usual = backViewShare(defaults), more = backViewShare(more_backs);
+  EXPECT_NEAR(usual, 0.20 * 130.0 / 360.0, 0.02);
+  EXPECT_NEAR(more, 0.50 * 130.0 / 360.0, 0.03);
 }
 
 TEST(HeatmapLoss, IsLeastForAGaussianOnTheTrueJointAndGrowsWithTheMiss) {
@@ -527,6 +550,8 @@ TEST(TrainConfig, JsonRoundTripKeepsEveryField) {
   c.steps = 77;
   c.severity = 1.5;
   c.two_piece_torso = false;
+  c.camera_front_share = 0.25;
+  c.camera_three_quarter_share = 0.5;
   c.init_from = "runs/x/model.pt";
   c.ema_decays = {0.999, 0.9995};
   c.ema_every = 3;
@@ -549,6 +574,8 @@ TEST(TrainConfig, JsonRoundTripKeepsEveryField) {
   EXPECT_DOUBLE_EQ(back.loss.heatmaps, 0.3);
   EXPECT_TRUE(back.network.depth_signs);
   EXPECT_FALSE(back.two_piece_torso);
+  EXPECT_DOUBLE_EQ(back.camera_front_share, 0.25);
+  EXPECT_DOUBLE_EQ(back.camera_three_quarter_share, 0.5);
 }
 
 }  // namespace

@@ -56,6 +56,13 @@ struct TrainConfig {
   double severity = 1.0;          // multiplies the preset's severity
   double hidden_lines_probability = 0.3;
   bool two_piece_torso = true;
+  // The camera sampler's shares of front and three-quarter views
+  // (synth::CameraSamplerOptions); the rest of the azimuths are uniform
+  // over the circle, so a smaller sum draws more back and side views (the
+  // defaults give about 7% beyond 115 degrees, and the shipped model reads
+  // half of those back views as front views: docs/model-card.md).
+  double camera_front_share = synth::CameraSamplerOptions{}.front_share;
+  double camera_three_quarter_share = synth::CameraSamplerOptions{}.three_quarter_share;
   int threads = 2;
   int checkpoint_every = 250, log_every = 25;
   std::string run_dir = "runs/interpreter";
