@@ -8,6 +8,7 @@
 #include <mutex>
 #include <numbers>
 
+#include "mannequin/body/joint_limits.h"
 #include "mannequin/core/error.h"
 #include "mannequin/export/pose_json.h"
 #include "mannequin/interpret/training.h"
@@ -415,25 +416,25 @@ InterpretResult Interpreter::interpret(const sketch::Sketch& input, const Interp
     kinematics::IkProblem problem;
     problem.reference = from;
     // The proximal joint held, the distal one at its reflection (the same
-    // image point): metres weighted as ten raster pixels, so the goals
-    // outweigh the 2D ones, which keep the rest of the limb on the drawing.
+    // image point), each weighing ten times a 2D goal (metres into raster
+    // pixels: s_raster squared), so the 2D goals only keep the rest of the
+    // limb on the drawing.
     const double weight = 10.0 * s_raster * s_raster;
     problem.goals.push_back(kinematics::positionGoal(seg.proximal, p, weight));
     problem.goals.push_back(kinematics::positionGoal(seg.distal, p + Eigen::Vector3d(d.x(), d.y(), -d.z()), weight));
     // Only the limb moves: the segment's joint and those below it (parents
-    // precede children), and for a forearm or shin (whose elbow or knee
-    // bends one way only) the shoulder or hip too, to turn the upper limb
-    // about its axis. The rest of the figure stays where the fit put it.
+    // precede children). A joint that cannot twist (a hinge: the elbow, the
+    // knee) bends one way only, so its parent (the shoulder, the hip) is
+    // free too, to turn the upper limb about its axis. The rest of the
+    // figure stays where the fit put it.
     problem.free_translation = false;
     problem.free_joints.fill(false);
     problem.free_joints[seg.proximal] = true;
     for (int j = seg.proximal + 1; j < body::kJointCount; ++j) {
       problem.free_joints[j] = problem.free_joints[body::jointParent(j)];
     }
-    const int upper = body::jointParent(seg.proximal);
-    for (const int turns : {body::kLeftShoulder, body::kRightShoulder, body::kLeftHip, body::kRightHip}) {
-      if (upper == turns) problem.free_joints[upper] = true;
-    }
+    const body::JointRange& range = body::jointRange(seg.proximal);
+    if (range.max_twist <= range.min_twist) problem.free_joints[body::jointParent(seg.proximal)] = true;
     const size_t limb_goals = problem.goals.size();
     for (const kinematics::IkGoal& g : imageGoals()) problem.goals.push_back(g);
     const kinematics::IkResult solved = solver.solve(from, problem);
