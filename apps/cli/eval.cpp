@@ -42,6 +42,11 @@ class EvalCommand : public Command {
                     "Fitting: read each 2D joint from the heatmap cells this near its peak (0: the whole map)")
         ->capture_default_str()
         ->check(CLI::Range(0, 16));
+    sub->add_option("--alternatives", options_.max_alternatives,
+                    "Other readings offered with the answer, the figure turned around among them (the one-click "
+                    "figure is the best of these and the answer)")
+        ->capture_default_str()
+        ->check(CLI::Range(0, 8));
     sub->add_flag("--no-fit", no_fit_, "Skip the 2D fitting step");
     sub->add_flag("--no-mirror-average", no_mirror_, "Read each sketch once, not also its mirror image");
     sub->add_option("--input", input_,

@@ -279,8 +279,11 @@ InterpretResult Interpreter::interpret(const sketch::Sketch& input, const Interp
     if (options.mirror_average) x = torch::cat({x, x.flip({3})}, 0);
     out = impl_->net->forward(x);
   }
-  const torch::Tensor joints =
-      options.peak_window_cells > 0 ? softArgmax(out.heatmap_logits, options.peak_window_cells) : out.joints;
+  // The windows are given in cells of 4 raster pixels; a finer map's are as wide in the raster.
+  const int cells_per_option_cell = 4 / impl_->net->config().heatmap_stride;
+  const torch::Tensor joints = options.peak_window_cells > 0
+                                   ? softArgmax(out.heatmap_logits, options.peak_window_cells * cells_per_option_cell)
+                                   : out.joints;
   NetworkReading reading = readBatchItem(out, joints, 0);
   if (options.mirror_average) {
     const double agree = 2.0 * options.mirror_agreement_px / S;  // raster pixels -> [-1, 1]
@@ -360,7 +363,8 @@ InterpretResult Interpreter::interpret(const sketch::Sketch& input, const Interp
           c[1][body::mirroredJoint(j)][1] = float(fitted.y());
         }
       }
-      const WindowedJoints near = softArgmaxNear(out.heatmap_logits, centres, options.refine_window_cells);
+      const WindowedJoints near =
+          softArgmaxNear(out.heatmap_logits, centres, options.refine_window_cells * cells_per_option_cell);
       const auto xy = near.joints.accessor<float, 3>();
       const auto m = near.mass.accessor<float, 2>();
       for (int j = 0; j < body::kJointCount; ++j) {

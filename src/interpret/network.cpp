@@ -87,6 +87,10 @@ bool NetworkConfig::isValid(std::string* why) const {
     if (why) *why = "network: widths must be in [8, 512], lifter_hidden >= 32 and lifter_layers in [1, 6]";
     return false;
   }
+  if (heatmap_stride != 2 && heatmap_stride != 4) {
+    if (why) *why = "network: heatmap_stride must be 2 or 4 (raster pixels per heatmap cell)";
+    return false;
+  }
   if (bone_features && !depth_signs) {
     if (why) *why = "network: bone_features needs depth_signs (the features at the joints)";
     return false;
@@ -115,6 +119,7 @@ void visitNetworkFields(Config& c, Visit&& visit) {
   visit("depth_signs", c.depth_signs);
   visit("bone_features", c.bone_features);
   visit("precision", c.precision);
+  visit("heatmap_stride", c.heatmap_stride);
 }
 
 }  // namespace
@@ -147,7 +152,15 @@ InterpreterNetImpl::InterpreterNetImpl(const NetworkConfig& c)
   const nn::Sequential second = convBnRelu(w1, w1, 3, 1);
   for (const auto& m : *second) up1->push_back(m);
   up1_ = register_module("up1", up1);
-  heatmap_head_ = register_module("heatmap_head", nn::Conv2d(nn::Conv2dOptions(w1, body::kJointCount, 1)));
+  int heatmap_in = w1;
+  if (c.heatmap_stride == 2) {  // S/4 -> S/2 with the stem's features as the skip
+    nn::Sequential up0 = convBnRelu(w1 + w0, w0, 3, 1);
+    const nn::Sequential second_at_half = convBnRelu(w0, w0, 3, 1);
+    for (const auto& m : *second_at_half) up0->push_back(m);
+    up0_ = register_module("up0", up0);
+    heatmap_in = w0;
+  }
+  heatmap_head_ = register_module("heatmap_head", nn::Conv2d(nn::Conv2dOptions(heatmap_in, body::kJointCount, 1)));
   mask_head_ = register_module("mask_head", nn::Conv2d(nn::Conv2dOptions(w1, kMaskClasses, 1)));
   feature_squeeze_ = register_module("feature_squeeze", nn::Conv2d(nn::Conv2dOptions(w3, 32, 1)));
   const int pooled = 8;  // proxies and features are pooled to 8 x 8
@@ -209,7 +222,7 @@ torch::Tensor meanCellCentre(torch::Tensor prob, int window_cells) {
 
 NetworkOutput InterpreterNetImpl::forward(const torch::Tensor& raster) {
   namespace F = torch::nn::functional;
-  torch::Tensor x3, y1;  // encoder output at S/16 and decoder output at S/4, float32
+  torch::Tensor x3, y1, y0;  // encoder output at S/16, decoder output at S/4 (and S/2), float32
   {
     const Bfloat16Scope trunk_precision(bfloat16_trunk_);
     const torch::Tensor x0 = stem_->forward(raster);  // S/2
@@ -222,21 +235,26 @@ NetworkOutput InterpreterNetImpl::forward(const torch::Tensor& raster) {
     };
     const torch::Tensor y2 = up2_->forward(torch::cat({upsample(x3), x2}, 1));
     y1 = up1_->forward(torch::cat({upsample(y2), x1}, 1));
+    if (up0_) y0 = up0_->forward(torch::cat({upsample(y1), x0}, 1));
   }
   // The heads, the soft-argmax and the lifter need float32's resolution.
   x3 = x3.to(torch::kFloat);
   y1 = y1.to(torch::kFloat);
 
   NetworkOutput out;
-  out.heatmap_logits = heatmap_head_->forward(y1);
+  out.heatmap_logits = heatmap_head_->forward(up0_ ? y0.to(torch::kFloat) : y1);
   out.mask_logits = mask_head_->forward(y1);
   const int64_t B = raster.size(0), H = out.heatmap_logits.size(2);
   const torch::Tensor prob = torch::softmax(out.heatmap_logits.view({B, body::kJointCount, H * H}), 2)
                                  .view({B, body::kJointCount, H, H});
   out.joints = meanCellCentre(prob, 0);  // over the whole map: what the lifter learns to read
-  // Confidence: probability mass in a 3 x 3 window around the peak.
-  out.confidence = F::max_pool2d(F::avg_pool2d(prob, F::AvgPool2dFuncOptions(3).stride(1).padding(1)) * 9,
-                                 F::MaxPool2dFuncOptions(H))
+  // Confidence: probability mass in a 3 x 3 window of S/4 cells around the
+  // peak (finer maps summed over 2 x 2 cells first), so it means the same
+  // at either stride.
+  const torch::Tensor coarse = H == config_.maskSize() ? prob : F::avg_pool2d(prob, F::AvgPool2dFuncOptions(2)) * 4;
+  const int64_t M = coarse.size(2);
+  out.confidence = F::max_pool2d(F::avg_pool2d(coarse, F::AvgPool2dFuncOptions(3).stride(1).padding(1)) * 9,
+                                 F::MaxPool2dFuncOptions(M))
                        .view({B, body::kJointCount});
 
   const torch::Tensor masks = F::adaptive_avg_pool2d(torch::softmax(out.mask_logits, 1),

@@ -57,7 +57,7 @@ synth::SynthOptions trainingSynthOptions(const TrainConfig& c, std::uint64_t see
   o.cameras.three_quarter_share = c.camera_three_quarter_share;
   o.raster = true;
   o.raster_options.size = c.network.raster_size;
-  o.mask_size = c.network.heatmapSize();
+  o.mask_size = c.network.maskSize();
   return o;
 }
 

@@ -146,7 +146,7 @@ TEST(ShippedModel, OffersForeshortenedLimbsTurnedTheOtherWayInDepth) {
     const body::JointPositions answer = body::forwardKinematics(skeleton, r.pose).position;
     double extent = 0;
     for (const Eigen::Vector3d& p : answer) extent = std::max(extent, (r.project(p) - r.project(answer[0])).norm());
-    EXPECT_LE(r.alternatives.size(), 3u);
+    EXPECT_LE(r.alternatives.size(), size_t(InterpretOptions{}.max_alternatives));
     EXPECT_EQ(std::count_if(r.alternatives.begin(), r.alternatives.end(),
                             [](const Alternative& a) { return a.description.find("whole figure") != std::string::npos; }),
               1)

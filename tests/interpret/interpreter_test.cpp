@@ -275,7 +275,7 @@ TEST_F(TinyModel, OffersTheFigureFacingTheOtherWayAsAnAlternative) {
   const auto flip = std::find_if(r.alternatives.begin(), r.alternatives.end(),
                                  [](const Alternative& a) { return a.description.find("whole figure") != std::string::npos; });
   ASSERT_NE(flip, r.alternatives.end());
-  EXPECT_LE(r.alternatives.size(), 3u);
+  EXPECT_LE(r.alternatives.size(), size_t(InterpretOptions{}.max_alternatives));
   EXPECT_TRUE(body::withinLimits(flip->pose));
   EXPECT_GT(flip->score, 0.0);
   EXPECT_LE(flip->score, 1.0);
@@ -361,6 +361,26 @@ TEST_F(TinyModel, InterpretsASketchIntoAPoseWithinLimits) {
   }
   const InterpretResult r2 = interpreter.interpret(moved);
   EXPECT_LT(body::maxRotationDifference(r.lifted, r2.lifted), 1e-3);
+}
+
+// A model with heatmaps at S / 2 trains (its masks at S / 4), saves, loads
+// and reads a sketch onto the drawing like any other.
+TEST_F(TinyModel, AStrideTwoModelTrainsAndReadsTheSketch) {
+  TrainConfig c = tinyConfig(dir_ / "stride2");
+  c.network.heatmap_stride = 2;
+  std::ostringstream log;
+  train(c, false, log);
+  EXPECT_NE(log.str().find("step 4/4"), std::string::npos) << log.str();
+  Interpreter interpreter(c.model_out);
+  EXPECT_EQ(interpreter.metadata()["network"]["heatmap_stride"], 2);
+  synth::SampleGenerator g{synth::SynthOptions{}};
+  const synth::SyntheticSample s = g.generate(0);
+  const InterpretResult r = interpreter.interpret(s.drawn.rendered.sketch);
+  EXPECT_TRUE(body::withinLimits(r.pose));
+  const Eigen::AlignedBox2d box = sketch::visibleBoundingBox(s.drawn.rendered.sketch);
+  for (int j = 0; j < body::kJointCount; ++j) {
+    EXPECT_TRUE(box.exteriorDistance(r.detected[j]) < 0.1 * box.sizes().maxCoeff()) << body::jointName(j);
+  }
 }
 
 TEST_F(TinyModel, EmptyOrBrokenInputIsAClearError) {

@@ -32,6 +32,38 @@ TEST(Network, OutputShapesAndRanges) {
   EXPECT_FALSE(out.depth_sign_logits.defined());
 }
 
+// A stride-2 model reads its joints off maps twice as fine (one decoder
+// stage more, on the stem's features); the part masks stay at S / 4, and a
+// joint's confidence means the same at either stride.
+TEST(Network, StrideTwoHeatmapsAreTwiceAsFineAndKeepTheMasks) {
+  torch::manual_seed(0);
+  NetworkConfig c = tiny();
+  c.heatmap_stride = 2;
+  c.depth_signs = true;
+  InterpreterNet net(c);
+  net->eval();
+  torch::NoGradGuard guard;
+  const NetworkOutput out = net->forward(torch::rand({2, 1, 64, 64}));
+  EXPECT_EQ(out.heatmap_logits.sizes(), (std::vector<int64_t>{2, 24, 32, 32}));
+  EXPECT_EQ(out.mask_logits.sizes(), (std::vector<int64_t>{2, kMaskClasses, 16, 16}));
+  EXPECT_EQ(out.depth_sign_logits.sizes(), (std::vector<int64_t>{2, 24}));
+  EXPECT_GE(out.confidence.min().item<float>(), 0.0f);
+  EXPECT_LE(out.confidence.max().item<float>(), 1.0f + 1e-5f);
+  // A joint a map puts at one point is found there to within a fine cell.
+  torch::Tensor logits = torch::full({1, 24, 32, 32}, -30.0f);
+  logits.index_put_({0, 5, 20, 9}, 30.0f);  // row 20, column 9
+  const torch::Tensor joint = softArgmax(logits, 2)[0][5];
+  EXPECT_NEAR(joint[0].item<float>(), (9 + 0.5f) / 32 * 2 - 1, 1e-4);
+  EXPECT_NEAR(joint[1].item<float>(), (20 + 0.5f) / 32 * 2 - 1, 1e-4);
+
+  EXPECT_EQ(NetworkConfig::fromJson(c.toJson()).heatmap_stride, 2);
+  EXPECT_EQ(NetworkConfig::fromJson(nlohmann::json::object()).heatmap_stride, 4);  // older models
+  c.heatmap_stride = 3;
+  std::string why;
+  EXPECT_FALSE(c.isValid(&why));
+  EXPECT_NE(why.find("heatmap_stride"), std::string::npos) << why;
+}
+
 TEST(Network, DepthSignHeadGivesOneLogitPerBone) {
   torch::manual_seed(0);
   NetworkConfig c = tiny();

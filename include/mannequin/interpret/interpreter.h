@@ -40,7 +40,10 @@ namespace mannequin::interpret {
 
 struct InterpretOptions {
   bool fit = true;                // run step 3 (else the lifted pose is returned)
-  int max_alternatives = 3;       // step 4; 0 to skip; one of them is always the figure turned around
+  // Step 4; 0 to skip; one of them is always the figure turned around. Five:
+  // the best of the answer and its alternatives (one click) reads 0.0987 m
+  // with three, 0.0965 m with five, 0.0960 m with eight (eval --alternatives).
+  int max_alternatives = 5;
   // Pull towards the lifted pose per rad^2, against 2D residuals measured in
   // metres at the fitted scale (kinematics::imageGoal). Small values make
   // the mannequin follow the detected 2D joints closely; 0.1 was best on the
@@ -57,20 +60,22 @@ struct InterpretOptions {
   double mirror_agreement_px = 8.0;
   // The 2D joints the fit aims at: the soft-argmax over the heatmap cells
   // within this many cells of each map's peak (network.h softArgmax; cells
-  // of 4 raster pixels at S = 128); 0 over the whole map, as the lifter
-  // reads them. Near the peak, a joint whose heatmap is split between two
-  // strokes lands on the stronger one, not between them.
+  // of 4 raster pixels, twice as many of a heatmap_stride 2 model's cells);
+  // 0 over the whole map, as the lifter reads them. Near the peak, a joint
+  // whose heatmap is split between two strokes lands on the stronger one,
+  // not between them.
   int peak_window_cells = 2;
   int fit_iterations = 40;
   // After the fit, each joint is read again from its heatmaps (the sketch's
   // and, with mirror_average, the mirror image's, weighted by their mass
-  // there) over the cells within refine_window_cells of where the fitted
-  // mannequin puts it, and the fit is solved again; refine_iterations
-  // times (0: off). Where a heatmap holds two candidates, the one that
-  // agrees with the body's proportions wins: 1.1 px less 2D error and
-  // 1.7 mm on the limbs on the held-out-style splits, chosen on the
-  // training style (docs/model-card.md). A joint whose heatmaps hold at most
-  // refine_min_mass of their probability there keeps its detection.
+  // there) over the cells within refine_window_cells (cells of 4 raster
+  // pixels, as above) of where the fitted mannequin puts it, and the fit is
+  // solved again; refine_iterations times (0: off). Where a heatmap holds
+  // two candidates, the one that agrees with the body's proportions wins:
+  // 1.1 px less 2D error and 1.7 mm on the limbs on the held-out-style
+  // splits, chosen on the training style (docs/model-card.md). A joint
+  // whose heatmaps hold at most refine_min_mass of their probability there
+  // keeps its detection.
   int refine_iterations = 3;
   int refine_window_cells = 3;
   double refine_min_mass = 0.05;

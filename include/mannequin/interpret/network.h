@@ -2,10 +2,12 @@
 // train from scratch on two CPU cores.
 //
 //   raster [B, 1, S, S]  (S = 128; 0 paper .. 1 ink; sketch::Rasterizer)
-//     -> residual encoder to S/16, decoder with skips back to S/4 = H
-//     -> heatmaps [B, 24, H, H]  -> soft-argmax joints [B, 24, 2] in [-1, 1]
-//        (x right, y down, over the raster) and confidence [B, 24]
-//     -> part masks [B, 17, H, H] (0 background, 1 + BodyPart)
+//     -> residual encoder to S/16, decoder with skips back to S/4 = M
+//        (with heatmap_stride 2, one more stage to S/2 for the heatmaps)
+//     -> heatmaps [B, 24, H, H] (H = S / heatmap_stride)  -> soft-argmax
+//        joints [B, 24, 2] in [-1, 1] (x right, y down, over the raster)
+//        and confidence [B, 24]
+//     -> part masks [B, 17, M, M] (0 background, 1 + BodyPart)
 //     -> lifter (MLP on the joints, their confidence, the pooled part masks
 //        and the pooled encoder features)
 //        -> rotations [B, 24, 6]: the 6D representation (first two columns
@@ -32,7 +34,11 @@ inline constexpr int kMaskClasses = 1 + body::kBodyPartCount;  // background + p
 inline constexpr int kShapeSize = 7;
 
 struct NetworkConfig {
-  int raster_size = 128;  // input S; heatmaps and masks are S / 4
+  int raster_size = 128;  // input S; part masks are S / 4
+  // Raster pixels per heatmap cell: 4 (S / 4, every model up to v15), or 2
+  // (S / 2: a decoder stage more, on the stem's features, for finer 2D
+  // joints; the 2D reading limits both the 2D and the depth error).
+  int heatmap_stride = 4;
   std::array<int, 4> widths = {32, 64, 112, 160};  // encoder widths at S/4, S/8, S/16 (and the stem's)
   int lifter_hidden = 512;
   int lifter_layers = 2;  // hidden layers of lifter_hidden units (1 to 6)
@@ -54,17 +60,18 @@ struct NetworkConfig {
   // AVX512-BF16. Without it the trunk runs in float32 (bfloat16Available).
   std::string precision = "float32";
 
-  int heatmapSize() const { return raster_size / 4; }
+  int heatmapSize() const { return raster_size / heatmap_stride; }
+  int maskSize() const { return raster_size / 4; }
   bool isValid(std::string* why = nullptr) const;
   nlohmann::json toJson() const;
   static NetworkConfig fromJson(const nlohmann::json& j);
 };
 
 struct NetworkOutput {
-  torch::Tensor heatmap_logits;  // [B, 24, H, H]
+  torch::Tensor heatmap_logits;  // [B, 24, H, H], H = config.heatmapSize()
   torch::Tensor joints;          // [B, 24, 2], soft-argmax, [-1, 1] over the raster
-  torch::Tensor confidence;      // [B, 24], peak probability mass near the argmax
-  torch::Tensor mask_logits;     // [B, 17, H, H]
+  torch::Tensor confidence;      // [B, 24], probability mass within 6 raster px of the peak
+  torch::Tensor mask_logits;     // [B, 17, M, M], M = config.maskSize()
   torch::Tensor rotations6d;     // [B, 24, 6]
   torch::Tensor shape;           // [B, 7]
   torch::Tensor depth_sign_logits;  // [B, 24], or undefined without config.depth_signs
@@ -80,7 +87,7 @@ class InterpreterNetImpl : public torch::nn::Module {
   NetworkConfig config_;
   bool bfloat16_trunk_;  // precision "bfloat16" and the CPU has it
   torch::nn::Sequential stem_{nullptr}, down1_{nullptr}, down2_{nullptr}, down3_{nullptr};
-  torch::nn::Sequential up2_{nullptr}, up1_{nullptr};
+  torch::nn::Sequential up2_{nullptr}, up1_{nullptr}, up0_{nullptr};  // up0_: heatmap_stride 2 only
   torch::nn::Conv2d heatmap_head_{nullptr}, mask_head_{nullptr}, feature_squeeze_{nullptr};
   torch::nn::Sequential lifter_{nullptr};
   torch::nn::Sequential sign_head_{nullptr};  // per bone, shared weights
