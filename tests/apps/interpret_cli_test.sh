@@ -51,6 +51,11 @@ grep -q "PA-MPJPE 12 limbs" "$tmp/eval.out" || fail "eval printed no table"
 grep -q "with the true depth put in" "$tmp/eval.out" || fail "eval printed no error split"
 if "$bin" eval --count 2 --input photo >"$tmp/x" 2>&1; then fail "eval --input photo accepted"; fi
 grep -q "input" "$tmp/x" || fail "eval --input photo: error does not name the option"
+# With no alternatives offered, one click cannot beat the answer.
+"$bin" eval --count 3 --alternatives 0 >"$tmp/x" 2>&1 || fail "eval --alternatives 0: $(cat "$tmp/x")"
+grep -q "an alternative is better for 0% of sketches" "$tmp/x" || fail "eval --alternatives 0: $(grep best "$tmp/x")"
+if "$bin" eval --count 2 --alternatives 9 >"$tmp/x" 2>&1; then fail "eval --alternatives 9 accepted"; fi
+grep -q "alternatives" "$tmp/x" || fail "eval --alternatives 9: error does not name the option: $(cat "$tmp/x")"
 if "$bin" eval --count 2 --prior-weight=-1 >"$tmp/x" 2>&1; then fail "eval --prior-weight=-1 accepted"; fi
 grep -q "prior-weight" "$tmp/x" || fail "eval --prior-weight=-1: error does not name the option: $(cat "$tmp/x")"
 
