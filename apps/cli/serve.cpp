@@ -20,7 +20,7 @@ class ServeCommand : public Command {
     sub->add_option("--threads", options_.worker_threads, "Worker threads serving connections")
         ->capture_default_str();
     sub->add_option("--max-concurrent", options_.max_concurrent_interpretations,
-                    "Interpretations run at once (the rest wait)")
+                    "Interpretations (and traces of scans) run at once (the rest wait)")
         ->capture_default_str();
     sub->add_flag("--log", options_.log_requests, "Print one line per request on stderr");
     sub->add_option("--study-db", options_.study_db,

@@ -15,12 +15,7 @@ SharedInterpreter::SharedInterpreter(std::shared_ptr<interpret::Interpreter> int
 
 interpret::InterpretResult SharedInterpreter::interpret(const sketch::Sketch& sketch,
                                                         const interpret::InterpretOptions& options) {
-  slots_.acquire();
-  struct Release {
-    std::counting_semaphore<>& slots;
-    ~Release() { slots.release(); }
-  } release{slots_};
-  return interpreter_->interpret(sketch, options);
+  return inSlot([&] { return interpreter_->interpret(sketch, options); });
 }
 
 const json& SharedInterpreter::metadata() const { return interpreter_->metadata(); }

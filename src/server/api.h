@@ -16,12 +16,24 @@
 namespace mannequin::server {
 
 // The one interpreter every request shares, with at most `concurrency`
-// interpretations running at once (the rest wait).
+// CPU-heavy jobs (interpretations, and traces of scans) running at once;
+// the rest wait their turn.
 class SharedInterpreter {
  public:
   SharedInterpreter(std::shared_ptr<interpret::Interpreter> interpreter, int concurrency);
   interpret::InterpretResult interpret(const sketch::Sketch& sketch, const interpret::InterpretOptions& options);
   const nlohmann::json& metadata() const;
+
+  // Runs `work` in one of the slots and answers what it answers.
+  template <typename Work>
+  auto inSlot(Work&& work) {
+    slots_.acquire();
+    struct Release {
+      std::counting_semaphore<>& slots;
+      ~Release() { slots.release(); }
+    } release{slots_};
+    return work();
+  }
 
  private:
   std::shared_ptr<interpret::Interpreter> interpreter_;

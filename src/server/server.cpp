@@ -240,7 +240,9 @@ void Server::Impl::addRoutes() {
     guarded(req, res, [&] {
       const std::string body =
           readBody(req, res, reader, options.limits.max_body_bytes, BodyKind::kFile);
-      send(res, traceReply(body, options.limits));
+      // Decoding and tracing a photo takes as much CPU and memory as an
+      // interpretation, so it waits for the same slots.
+      send(res, interpreter.inSlot([&] { return traceReply(body, options.limits); }));
     });
   });
   http.Get("/api/health", [this](const httplib::Request& req, httplib::Response& res) {

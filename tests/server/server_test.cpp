@@ -564,6 +564,45 @@ TEST_F(ServerTest, ConcurrentInterpretationsShareOneInterpreter) {
   expectConcurrentRequestsAgree(parallel);
 }
 
+// Traces of scans take the interpretation slots too; mixed with
+// interpretations on one slot, none waits forever and each gets its own answer.
+TEST_F(ServerTest, TracesAndInterpretationsTakeTurnsInOneSlot) {
+  ServerOptions o = options();
+  o.max_concurrent_interpretations = 1;
+  Server one_at_a_time(o, interpreter_);
+  one_at_a_time.start();
+  sketch::RasterOptions scan;
+  scan.size = 512;
+  scan.line_width = 3.0;
+  const fs::path png = root_ / "turns.png";
+  sketch::writeRasterPng(png, sketch::rasterizeSketch(figure(6).drawn.rendered.sketch, scan, nullptr));
+  std::ifstream file(png, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  const auto alone = clientFor(one_at_a_time)->Post("/api/trace", bytes, "image/png");
+  ASSERT_TRUE(alone);
+  ASSERT_EQ(alone->status, 200) << alone->body;
+  const std::string body = canvasJson(figure(5).drawn.rendered.sketch).dump();
+  constexpr int kRequests = 6;
+  std::vector<int> statuses(kRequests, -1);
+  std::vector<std::string> answers(kRequests);
+  std::vector<std::thread> threads;
+  for (int i = 0; i < kRequests; ++i) {
+    threads.emplace_back([&, i] {
+      const bool trace = i % 2 == 0;
+      const auto r = trace ? clientFor(one_at_a_time)->Post("/api/trace", bytes, "image/png")
+                           : clientFor(one_at_a_time)->Post("/api/interpret", body, "application/json");
+      if (!r) return;
+      statuses[i] = r->status;
+      answers[i] = r->body;
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  for (int i = 0; i < kRequests; ++i) {
+    EXPECT_EQ(statuses[i], 200) << "request " << i;
+    if (i % 2 == 0) EXPECT_EQ(answers[i], alone->body) << "trace " << i;
+  }
+}
+
 TEST_F(ServerTest, StopLetsTheRequestInProgressFinish) {
   Server server(options(), interpreter_);
   server.start();

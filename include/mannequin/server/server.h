@@ -65,9 +65,9 @@ struct ServerOptions {
   // build the front end.
   std::string web_dir;
   int worker_threads = defaultWorkerThreads();  // connections served at once
-  // Interpretations run at once on the shared Interpreter (the rest wait
-  // their turn). The network is CPU-bound, so more than the cores only adds
-  // latency to each.
+  // Interpretations run at once on the shared Interpreter, traces of
+  // uploaded scans counted with them (the rest wait their turn). Both are
+  // CPU-bound, so more than the cores only adds latency to each.
   int max_concurrent_interpretations = defaultConcurrentInterpretations();
   // Seconds an idle keep-alive connection stays open. Short, because a
   // connection holds a worker while open, and stop() waits for it.
