@@ -599,7 +599,9 @@ TEST_F(ServerTest, TracesAndInterpretationsTakeTurnsInOneSlot) {
   for (std::thread& t : threads) t.join();
   for (int i = 0; i < kRequests; ++i) {
     EXPECT_EQ(statuses[i], 200) << "request " << i;
-    if (i % 2 == 0) EXPECT_EQ(answers[i], alone->body) << "trace " << i;
+    if (i % 2 == 0) {
+      EXPECT_EQ(answers[i], alone->body) << "trace " << i;
+    }
   }
 }
 
