@@ -469,6 +469,21 @@ InterpretResult Interpreter::interpret(const sketch::Sketch& input, const Interp
   // most often: a back view read as a front view), which keeps its slot.
   if (options.max_alternatives > 0) {
     const body::JointTransforms fk = body::forwardKinematics(skeleton, r.pose);
+    // How far a reading moves the mannequin off the answer's 2D joints: the
+    // mean over the joints, as a share of the figure's size (the farthest
+    // joint from the pelvis), both in raster pixels.
+    double extent = 0;
+    for (const Eigen::Vector3d& p : fk.position) {
+      extent = std::max(extent, (camera.project(p) - camera.project(fk.position[body::kPelvis])).norm());
+    }
+    auto movedShare = [&](const body::Pose& pose) {
+      const body::JointPositions moved = body::forwardKinematics(skeleton, pose).position;
+      double mean = 0;
+      for (int j = 0; j < body::kJointCount; ++j) {
+        mean += (camera.project(moved[j]) - camera.project(fk.position[j])).norm() / body::kJointCount;
+      }
+      return extent > 1e-9 ? mean / extent : 0.0;
+    };
     struct Candidate {
       double p_other;
       const LimbSegment* seg;
@@ -482,7 +497,9 @@ InterpretResult Interpreter::interpret(const sketch::Sketch& input, const Interp
     for (const Candidate& c : candidates) {
       if (int(r.alternatives.size()) >= options.max_alternatives - 1) break;
       std::optional<Mirrored> m = mirror(r.pose, *c.seg);
-      if (!m) continue;
+      // A limb that cannot turn without leaving the drawing (a thigh whose
+      // shin must follow) is no other reading of the same lines.
+      if (!m || movedShare(m->pose) > options.max_alternative_move) continue;
       Alternative a;
       a.pose = m->pose;
       a.pose.translation.setZero();

@@ -169,13 +169,14 @@ TEST(ShippedModel, OffersForeshortenedLimbsTurnedTheOtherWayInDepth) {
         moved += (r.project(turned[j]) - r.project(answer[j])).norm() / body::kJointCount;
       }
       moved_share.push_back(moved / extent);
-      EXPECT_LT(moved, 0.08 * extent) << a.description << ": the same drawing";
+      EXPECT_LE(moved, InterpretOptions{}.max_alternative_move * extent * (1 + 1e-6))
+          << a.description << ": the same drawing";
     }
   }
   RecordProperty("limb_alternatives", limb_alternatives);
   EXPECT_GE(limb_alternatives, 15) << "of 20 sketches' alternatives (2 limbs each at most)";
   // Most keep the drawing to a pixel or two (measured: median 0.6% of the
-  // figure's size, at most 4.3%, a thigh whose shin had to follow).
+  // figure's size); none past max_alternative_move, as the interpreter drops those.
   ASSERT_FALSE(moved_share.empty());
   std::nth_element(moved_share.begin(), moved_share.begin() + moved_share.size() / 2, moved_share.end());
   EXPECT_LT(moved_share[moved_share.size() / 2], 0.015);

@@ -44,6 +44,11 @@ struct InterpretOptions {
   // the best of the answer and its alternatives (one click) reads 0.0987 m
   // with three, 0.0965 m with five, 0.0960 m with eight (eval --alternatives).
   int max_alternatives = 5;
+  // A limb alternative whose mannequin leaves the answer's 2D joints by more
+  // than this share of the figure's size (the mean over the joints) is not
+  // offered; the next limb takes its slot. On 300 training-style sketches
+  // none of the 19 limb readings past 5% beat the answer (docs/model-card.md).
+  double max_alternative_move = 0.05;
   // Pull towards the lifted pose per rad^2, against 2D residuals measured in
   // metres at the fitted scale (kinematics::imageGoal). Small values make
   // the mannequin follow the detected 2D joints closely; 0.1 was best on the
