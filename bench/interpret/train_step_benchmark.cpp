@@ -4,7 +4,9 @@
 // the two threads training uses. The network's shape and the data options
 // are the shipped model's (models/interpreter.pt); its weights are not needed.
 // The network runs with its trunk in float32 (/bfloat16:0) and in bfloat16
-// (/bfloat16:1; on CPUs without AVX512-BF16 both are float32).
+// (/bfloat16:1; on CPUs without AVX512-BF16 both are float32), and, with a
+// bfloat16 trunk, with its heatmaps at S/4 (/heatmap_stride:4, as shipped)
+// and at S/2 (/heatmap_stride:2: what a finer 2D reading costs a step).
 #include <benchmark/benchmark.h>
 
 #include <cstring>
@@ -68,7 +70,8 @@ TrainConfig withPrecision(TrainConfig config, int64_t bfloat16) {
 }
 struct NetworkAndBatch {
   explicit NetworkAndBatch(const benchmark::State& state)
-      : config(withPrecision(shippedTrainConfig(), state.range(0))), net(config.network), batch(syntheticBatch(config)) {
+      : NetworkAndBatch(withPrecision(shippedTrainConfig(), state.range(0))) {}
+  explicit NetworkAndBatch(const TrainConfig& c) : config(c), net(config.network), batch(syntheticBatch(config)) {
     torch::set_num_threads(2);
     net->train();
   }
@@ -92,9 +95,28 @@ void BM_ForwardBackward(benchmark::State& state) {
   countSamples(state);
 }
 
+// The argument is the heatmap stride; the trunk in bfloat16.
+void BM_ForwardBackwardAtHeatmapStride(benchmark::State& state) {
+  TrainConfig config = withPrecision(shippedTrainConfig(), 1);
+  config.network.heatmap_stride = int(state.range(0));
+  NetworkAndBatch run(config);
+  for (auto _ : state) {
+    run.net->zero_grad();
+    everyHead(run.net->forward(run.batch)).backward();
+  }
+  countSamples(state);
+}
+
 BENCHMARK(BM_SynthesizeBatch)->Unit(benchmark::kMillisecond)->MinTime(3.0)->UseRealTime();
 BENCHMARK(BM_Forward)->ArgName("bfloat16")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(3.0)->UseRealTime();
 BENCHMARK(BM_ForwardBackward)->ArgName("bfloat16")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(5.0)->UseRealTime();
+BENCHMARK(BM_ForwardBackwardAtHeatmapStride)
+    ->ArgName("heatmap_stride")
+    ->Arg(4)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(5.0)
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace mannequin::interpret

@@ -154,11 +154,8 @@ InterpreterNetImpl::InterpreterNetImpl(const NetworkConfig& c)
   up1_ = register_module("up1", up1);
   int heatmap_in = w1;
   if (c.heatmap_stride == 2) {  // S/4 -> S/2 with the stem's features as the skip
-    nn::Sequential up0 = convBnRelu(w1 + w0, w0, 3, 1);
-    const nn::Sequential second_at_half = convBnRelu(w0, w0, 3, 1);
-    for (const auto& m : *second_at_half) up0->push_back(m);
-    up0_ = register_module("up0", up0);
-    heatmap_in = w0;
+    up0_ = register_module("up0", convBnRelu(w1 + w0, 16, 3, 1));
+    heatmap_in = 16;
   }
   heatmap_head_ = register_module("heatmap_head", nn::Conv2d(nn::Conv2dOptions(heatmap_in, body::kJointCount, 1)));
   mask_head_ = register_module("mask_head", nn::Conv2d(nn::Conv2dOptions(w1, kMaskClasses, 1)));
