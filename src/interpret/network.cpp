@@ -154,8 +154,12 @@ InterpreterNetImpl::InterpreterNetImpl(const NetworkConfig& c)
   up1_ = register_module("up1", up1);
   int heatmap_in = w1;
   if (c.heatmap_stride == 2) {  // S/4 -> S/2 with the stem's features as the skip
-    up0_ = register_module("up0", convBnRelu(w1 + w0, 16, 3, 1));
-    heatmap_in = 16;
+    // One convolution to 16 channels: at S/2 every channel costs a step
+    // dearly (24 channels, or a second convolution, cost 30% and 53% more
+    // than the S/4 network, 16 channels 26%; docs/benchmarks.md).
+    constexpr int kFineChannels = 16;
+    up0_ = register_module("up0", convBnRelu(w1 + w0, kFineChannels, 3, 1));
+    heatmap_in = kFineChannels;
   }
   heatmap_head_ = register_module("heatmap_head", nn::Conv2d(nn::Conv2dOptions(heatmap_in, body::kJointCount, 1)));
   mask_head_ = register_module("mask_head", nn::Conv2d(nn::Conv2dOptions(w1, kMaskClasses, 1)));

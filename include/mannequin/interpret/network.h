@@ -36,8 +36,8 @@ inline constexpr int kShapeSize = 7;
 struct NetworkConfig {
   int raster_size = 128;  // input S; part masks are S / 4
   // Raster pixels per heatmap cell: 4 (S / 4, every model up to v15), or 2
-  // (S / 2: a decoder stage more, on the stem's features, for finer 2D
-  // joints; the 2D reading limits both the 2D and the depth error).
+  // (S / 2: a decoder stage more, 16 channels on the stem's features, for
+  // finer 2D joints; the 2D reading limits both the 2D and the depth error).
   int heatmap_stride = 4;
   std::array<int, 4> widths = {32, 64, 112, 160};  // encoder widths at S/4, S/8, S/16 (and the stem's)
   int lifter_hidden = 512;
