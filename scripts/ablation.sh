@@ -77,8 +77,8 @@ const load = (dir) => JSON.parse(fs.readFileSync(`${root}/${dir}/eval.json`, 'ut
 // the mean difference of the limbs' PA-MPJPE from the shipped setting, in
 // mm, with its standard error.
 const shipped = fs.existsSync(`${root}/heavy/eval.json`) ? load('heavy') : null;
-const paired = (e) => {
-  if (!shipped || e === shipped) return '';
+const paired = (dir, e) => {
+  if (!shipped || dir === 'heavy') return '';
   const base = new Map(shipped.sketches.map((k) => [k.index, k.pa_mpjpe_limbs_m]));
   const d = e.sketches.filter((k) => base.has(k.index)).map((k) => 1000 * (k.pa_mpjpe_limbs_m - base.get(k.index)));
   const mean = d.reduce((a, b) => a + b, 0) / d.length;
@@ -100,9 +100,9 @@ out += `| augmentation | torso | lifter | Chamfer | MPJPE | Joint2D (px) | MPVPE
 out += `|---|---|---|---|---|---|---|---|---|---|\n`;
 for (const [dir, label, torso, lifter] of rows) {
   if (!fs.existsSync(`${root}/${dir}/eval.json`)) continue;
-  const e = dir === 'heavy' && shipped ? shipped : load(dir);
+  const e = load(dir);
   out += `| ${label} | ${torso} | ${lifter} | ${mm(e.chamfer_m)} | ${mm(e.mpjpe_m)} | ${e.joint2d_px.toFixed(1)} | ${mm(e.mpvpe_m)} | `;
-  out += `${mm(e.pa_mpjpe_limbs_m)} | ${(100 * e.depth_sign_accuracy).toFixed(0)}% | ${paired(e)} |\n`;
+  out += `${mm(e.pa_mpjpe_limbs_m)} | ${(100 * e.depth_sign_accuracy).toFixed(0)}% | ${paired(dir, e)} |\n`;
 }
 if (shipped) {
   out += `\nReference on the same split: perfect 2D joints with zero depth, ${mm(shipped.flat_pa_mpjpe_limbs_m)} mm `;

@@ -86,8 +86,8 @@ void BM_Forward(benchmark::State& state) {
   countSamples(state);
 }
 
-void BM_ForwardBackward(benchmark::State& state) {
-  NetworkAndBatch run(state);
+// Forward and backward of the batch, once per iteration.
+void forwardBackward(benchmark::State& state, NetworkAndBatch& run) {
   for (auto _ : state) {
     run.net->zero_grad();
     everyHead(run.net->forward(run.batch)).backward();
@@ -95,16 +95,17 @@ void BM_ForwardBackward(benchmark::State& state) {
   countSamples(state);
 }
 
+void BM_ForwardBackward(benchmark::State& state) {
+  NetworkAndBatch run(state);
+  forwardBackward(state, run);
+}
+
 // The argument is the heatmap stride; the trunk in bfloat16.
 void BM_ForwardBackwardAtHeatmapStride(benchmark::State& state) {
   TrainConfig config = withPrecision(shippedTrainConfig(), 1);
   config.network.heatmap_stride = int(state.range(0));
   NetworkAndBatch run(config);
-  for (auto _ : state) {
-    run.net->zero_grad();
-    everyHead(run.net->forward(run.batch)).backward();
-  }
-  countSamples(state);
+  forwardBackward(state, run);
 }
 
 BENCHMARK(BM_SynthesizeBatch)->Unit(benchmark::kMillisecond)->MinTime(3.0)->UseRealTime();

@@ -279,8 +279,9 @@ InterpretResult Interpreter::interpret(const sketch::Sketch& input, const Interp
     if (options.mirror_average) x = torch::cat({x, x.flip({3})}, 0);
     out = impl_->net->forward(x);
   }
-  // The windows are given in cells of 4 raster pixels; a finer map's are as wide in the raster.
-  const int cells_per_option_cell = 4 / impl_->net->config().heatmap_stride;
+  // The windows are given in cells of the S/4 part masks; a finer map's are as wide in the raster.
+  const NetworkConfig& net_config = impl_->net->config();
+  const int cells_per_option_cell = net_config.heatmapSize() / net_config.maskSize();
   const torch::Tensor joints = options.peak_window_cells > 0
                                    ? softArgmax(out.heatmap_logits, options.peak_window_cells * cells_per_option_cell)
                                    : out.joints;
@@ -411,6 +412,7 @@ InterpretResult Interpreter::interpret(const sketch::Sketch& input, const Interp
   // else the pose and its mean 2D miss in raster pixels.
   struct Mirrored {
     body::Pose pose;
+    body::JointPositions joints;  // the pose's, camera frame
     double miss;
   };
   auto mirror = [&](const body::Pose& from, const LimbSegment& seg) -> std::optional<Mirrored> {
@@ -442,11 +444,12 @@ InterpretResult Interpreter::interpret(const sketch::Sketch& input, const Interp
     const size_t limb_goals = problem.goals.size();
     for (const kinematics::IkGoal& g : imageGoals()) problem.goals.push_back(g);
     const kinematics::IkResult solved = solver.solve(from, problem);
-    if (outOfPlane(body::forwardKinematics(skeleton, solved.pose), seg) * d.z() >= 0) return std::nullopt;
+    const body::JointTransforms solved_fk = body::forwardKinematics(skeleton, solved.pose);
+    if (outOfPlane(solved_fk, seg) * d.z() >= 0) return std::nullopt;
     double miss = 0;
     for (size_t g = limb_goals; g < solved.goal_errors.size(); ++g) miss += solved.goal_errors[g];
     miss /= double(std::max<size_t>(1, solved.goal_errors.size() - limb_goals));
-    return Mirrored{solved.pose, miss};
+    return Mirrored{solved.pose, solved_fk.position, miss};
   };
   // Depth signs: where the fit leaves a segment clearly out of the image
   // plane on the side the network thinks unlikely, take the other reading.
@@ -476,8 +479,7 @@ InterpretResult Interpreter::interpret(const sketch::Sketch& input, const Interp
     for (const Eigen::Vector3d& p : fk.position) {
       extent = std::max(extent, (camera.project(p) - camera.project(fk.position[body::kPelvis])).norm());
     }
-    auto movedShare = [&](const body::Pose& pose) {
-      const body::JointPositions moved = body::forwardKinematics(skeleton, pose).position;
+    auto movedShare = [&](const body::JointPositions& moved) {
       double mean = 0;
       for (int j = 0; j < body::kJointCount; ++j) {
         mean += (camera.project(moved[j]) - camera.project(fk.position[j])).norm() / body::kJointCount;
@@ -499,7 +501,7 @@ InterpretResult Interpreter::interpret(const sketch::Sketch& input, const Interp
       std::optional<Mirrored> m = mirror(r.pose, *c.seg);
       // A limb that cannot turn without leaving the drawing (a thigh whose
       // shin must follow) is no other reading of the same lines.
-      if (!m || movedShare(m->pose) > options.max_alternative_move) continue;
+      if (!m || movedShare(m->joints) > options.max_alternative_move) continue;
       Alternative a;
       a.pose = m->pose;
       a.pose.translation.setZero();
