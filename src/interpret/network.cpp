@@ -251,8 +251,10 @@ NetworkOutput InterpreterNetImpl::forward(const torch::Tensor& raster) {
   out.joints = meanCellCentre(prob, 0);  // over the whole map: what the lifter learns to read
   // Confidence: probability mass in a 3 x 3 window of S/4 cells around the
   // peak (finer maps summed over their cells per S/4 cell first), so it
-  // means the same at either stride.
-  const int64_t M = config_.maskSize(), fine = H / M;
+  // means the same at either stride. The sizes are the tensors' own: the
+  // network reads any raster size (progressive resizing), not only its
+  // config's.
+  const int64_t M = out.mask_logits.size(2), fine = H / M;
   const torch::Tensor coarse =
       fine == 1 ? prob : F::avg_pool2d(prob, F::AvgPool2dFuncOptions(fine)) * double(fine * fine);
   out.confidence = F::max_pool2d(F::avg_pool2d(coarse, F::AvgPool2dFuncOptions(3).stride(1).padding(1)) * 9,
