@@ -125,7 +125,7 @@ TEST(ShippedModel, ItsJointLifterReadsTheLimbsBetter) {
 // alternatives offer the other way for such limbs, each drawing the same
 // lines as the answer with the named limb turned through the image plane.
 // One of the offered poses is often better than the answer (interpreter-v15
-// on all 150: 0.0987 m for the best offered, against 0.1109 for the answer).
+// on all 150, five offered: 0.0965 m for the best, against 0.1109 for the answer).
 TEST(ShippedModel, OffersForeshortenedLimbsTurnedTheOtherWayInDepth) {
   const std::map<std::string, std::pair<int, int>> segments = {
       {"left upper arm", {body::kLeftShoulder, body::kLeftElbow}},
