@@ -62,9 +62,11 @@ JSON
   grep -E "^\| [0-9]" "$dir/eval.txt"
 done
 
-node - "$root" "$steps" "$count" >docs/ablation.md <<'JS'
+# The table is generated; the hand-written reading after it (from its
+# "## Reading" heading on) is kept from the file as it was.
+node - "$root" "$steps" "$count" docs/ablation.md >docs/ablation.md.new <<'JS'
 const fs = require('fs');
-const [root, steps, count] = process.argv.slice(2);
+const [root, steps, count, previous] = process.argv.slice(2);
 const rows = [
   ['none', 'none', 'two-piece', 'end to end'], ['syndraw', 'SynDraw-style (part-unaware)', 'two-piece', 'end to end'],
   ['light', 'light', 'two-piece', 'end to end'], ['default', 'default', 'two-piece', 'end to end'],
@@ -108,6 +110,10 @@ if (shipped) {
   out += `\nReference on the same split: perfect 2D joints with zero depth, ${mm(shipped.flat_pa_mpjpe_limbs_m)} mm `;
   out += `PA-MPJPE on the 12 limb joints.\n`;
 }
+const before = fs.existsSync(previous) ? fs.readFileSync(previous, 'utf8') : '';
+const reading = before.indexOf('\n## Reading');
+if (reading >= 0) out += before.slice(reading);
 process.stdout.write(out);
 JS
+mv docs/ablation.md.new docs/ablation.md
 echo "wrote docs/ablation.md ($(( $(date +%s) - started )) s)"
