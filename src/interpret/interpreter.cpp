@@ -279,9 +279,9 @@ InterpretResult Interpreter::interpret(const sketch::Sketch& input, const Interp
     if (options.mirror_average) x = torch::cat({x, x.flip({3})}, 0);
     out = impl_->net->forward(x);
   }
-  // The windows are given in cells of the S/4 part masks; a finer map's are as wide in the raster.
-  const NetworkConfig& net_config = impl_->net->config();
-  const int cells_per_option_cell = net_config.heatmapSize() / net_config.maskSize();
+  // The windows are given in cells of the S/4 part masks; a finer map's are as wide in the raster
+  // (the ratio of the output tensors' sizes, as the network's confidence reads it).
+  const int cells_per_option_cell = int(out.heatmap_logits.size(2) / out.mask_logits.size(2));
   const torch::Tensor joints = options.peak_window_cells > 0
                                    ? softArgmax(out.heatmap_logits, options.peak_window_cells * cells_per_option_cell)
                                    : out.joints;
