@@ -55,6 +55,7 @@ synth::SynthOptions trainingSynthOptions(const TrainConfig& c, std::uint64_t see
   o.primitives.two_piece_torso = c.two_piece_torso;
   o.cameras.front_share = c.camera_front_share;
   o.cameras.three_quarter_share = c.camera_three_quarter_share;
+  o.poses.shape_sigma = c.shape_sigma;
   o.raster = true;
   o.raster_options.size = c.network.raster_size;
   o.mask_size = c.network.maskSize();
@@ -409,6 +410,7 @@ bool TrainConfig::isValid(std::string* why) const {
         camera_front_share + camera_three_quarter_share <= 1)) {
     return fail("camera_front_share and camera_three_quarter_share must be >= 0 and add up to at most 1");
   }
+  if (!(shape_sigma >= 0 && shape_sigma <= 0.1)) return fail("shape_sigma must be in [0, 0.1]");
   if (run_dir.empty() || model_out.empty()) return fail("run_dir and model_out must be set");
   if (ema_every < 1 || std::any_of(ema_decays.begin(), ema_decays.end(), [](double d) { return !(d > 0 && d < 1); })) {
     return fail("ema_decays must each be in (0, 1) and ema_every >= 1");
@@ -438,6 +440,7 @@ void visitFields(Config& c, Visit&& visit) {
   visit("two_piece_torso", c.two_piece_torso);
   visit("camera_front_share", c.camera_front_share);
   visit("camera_three_quarter_share", c.camera_three_quarter_share);
+  visit("shape_sigma", c.shape_sigma);
   visit("threads", c.threads);
   visit("checkpoint_every", c.checkpoint_every);
   visit("log_every", c.log_every);

@@ -518,6 +518,28 @@ TEST(TrainConfig, ReadsJsonAndRejectsMistakes) {
   EXPECT_THROW(TrainConfig::fromJson(nlohmann::json::parse(R"({"loss": {"joints4d": 1}})")), InputError);
   EXPECT_NE(errorOf(R"({"camera_front_share": 0.7, "camera_three_quarter_share": 0.5})").find("add up to at most 1"),
             std::string::npos);
+  EXPECT_NE(errorOf(R"({"shape_sigma": 0.3})").find("shape_sigma must be in [0, 0.1]"), std::string::npos);
+}
+
+// The shape spread reaches the training bodies (and the joint lifter's,
+// which are drawn from the same options): a wider spread gives arms whose
+// lengths differ more from figure to figure.
+TEST(TrainConfig, ShapeSigmaDecidesHowMuchTheTrainingBodiesVary) {
+  auto armLengthSpread = [](const TrainConfig& c) {
+    const synth::SynthOptions o = trainingSynthOptions(c, 5);
+    std::mt19937_64 rng(5);
+    double sum = 0, sum_sq = 0;
+    const int n = 400;
+    for (int i = 0; i < n; ++i) {
+      const double a = synth::samplePose(o.poses, rng).shape.arm_length;
+      sum += a, sum_sq += a * a;
+    }
+    return std::sqrt(sum_sq / n - (sum / n) * (sum / n));
+  };
+  TrainConfig usual, wider;
+  wider.shape_sigma = 0.06;
+  EXPECT_NEAR(armLengthSpread(usual), 0.025, 0.006);
+  EXPECT_GT(armLengthSpread(wider), 0.045);
 }
 
 // The camera shares reach the training data (and the joint lifter's and
@@ -572,6 +594,7 @@ TEST(TrainConfig, JsonRoundTripKeepsEveryField) {
   c.two_piece_torso = false;
   c.camera_front_share = 0.25;
   c.camera_three_quarter_share = 0.5;
+  c.shape_sigma = 0.07;
   c.init_from = "runs/x/model.pt";
   c.ema_decays = {0.999, 0.9995};
   c.ema_every = 3;
@@ -596,6 +619,7 @@ TEST(TrainConfig, JsonRoundTripKeepsEveryField) {
   EXPECT_FALSE(back.two_piece_torso);
   EXPECT_DOUBLE_EQ(back.camera_front_share, 0.25);
   EXPECT_DOUBLE_EQ(back.camera_three_quarter_share, 0.5);
+  EXPECT_DOUBLE_EQ(back.shape_sigma, 0.07);
 }
 
 }  // namespace
