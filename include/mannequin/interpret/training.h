@@ -63,12 +63,13 @@ struct TrainConfig {
   // half of those back views as front views: docs/model-card.md).
   double camera_front_share = synth::CameraSamplerOptions{}.front_share;
   double camera_three_quarter_share = synth::CameraSamplerOptions{}.three_quarter_share;
-  // Relative spread of the training bodies' shape factors (arm and leg
-  // length, widths, head, girth; synth::PoseSamplerOptions), in [0, 0.1].
-  // Drawn limbs also vary in length with the augmentation, but there the
-  // 3D body does not follow; here it does, so the shape head and the fit
-  // learn to read proportions from the drawing. The joint lifter's bodies
-  // follow it too.
+  // Relative spread of the training bodies' shape factors (stature, arm
+  // and leg length, widths, head; girth twice as much), in [0, 0.1]; the
+  // length and width factors stay within 0.9 to 1.1
+  // (synth::PoseSamplerOptions). Drawn limbs also vary in length with the
+  // augmentation, but there the 3D body does not follow; here it does, so
+  // the shape head (with loss.shape to ask for it) can learn to read
+  // proportions from the drawing. The joint lifter's bodies follow it too.
   double shape_sigma = synth::PoseSamplerOptions{}.shape_sigma;
   int threads = 2;
   int checkpoint_every = 250, log_every = 25;
