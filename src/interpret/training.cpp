@@ -410,7 +410,9 @@ bool TrainConfig::isValid(std::string* why) const {
         camera_front_share + camera_three_quarter_share <= 1)) {
     return fail("camera_front_share and camera_three_quarter_share must be >= 0 and add up to at most 1");
   }
-  if (!(shape_sigma >= 0 && shape_sigma <= 0.1)) return fail("shape_sigma must be in [0, 0.1]");
+  synth::PoseSamplerOptions poses;  // its own rule decides the range
+  poses.shape_sigma = shape_sigma;
+  if (!poses.isValid()) return fail("shape_sigma must be in [0, 0.1]");
   if (run_dir.empty() || model_out.empty()) return fail("run_dir and model_out must be set");
   if (ema_every < 1 || std::any_of(ema_decays.begin(), ema_decays.end(), [](double d) { return !(d > 0 && d < 1); })) {
     return fail("ema_decays must each be in (0, 1) and ema_every >= 1");

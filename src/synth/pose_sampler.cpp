@@ -82,7 +82,7 @@ bool PoseSamplerOptions::isValid(std::string* why) const {
     return fail("pose sampler: key_share and blend_share must be >= 0 with a sum <= 1");
   }
   if (mirror_probability < 0 || mirror_probability > 1) return fail("pose sampler: mirror_probability must be in [0, 1]");
-  if (perturb_sigma_deg < 0 || spine_sigma_deg < 0 || shape_sigma < 0 || shape_sigma > 0.1) {
+  if (!(perturb_sigma_deg >= 0 && spine_sigma_deg >= 0 && shape_sigma >= 0 && shape_sigma <= 0.1)) {  // NaN too
     return fail("pose sampler: sigmas must be >= 0 (shape_sigma <= 0.1)");
   }
   if (max_attempts < 1) return fail("pose sampler: max_attempts must be >= 1");
