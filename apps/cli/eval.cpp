@@ -49,6 +49,8 @@ class EvalCommand : public Command {
         ->check(CLI::Range(0, 8));
     sub->add_flag("--no-fit", no_fit_, "Skip the 2D fitting step");
     sub->add_flag("--no-mirror-average", no_mirror_, "Read each sketch once, not also its mirror image");
+    sub->add_flag("--no-pose-refiner", no_refiner_,
+                  "For models with a pose refiner: keep the fit's answer, without the refiner's correction");
     sub->add_option("--input", input_,
                     "vector: the strokes as they are (SVG, sketch JSON); scan: each drawn into a 768 px image and "
                     "traced back, as infer reads a PNG")
@@ -65,6 +67,7 @@ class EvalCommand : public Command {
   int run() override {
     options_.fit = !no_fit_;
     options_.mirror_average = !no_mirror_;
+    options_.pose_refiner = !no_refiner_;
     const synth::SynthOptions split = splitOptions();
     const interpret::EvalResult e = interpret::evaluateModel(
         model_, split, count_, options_,
@@ -122,7 +125,7 @@ class EvalCommand : public Command {
   std::string model_ = MANNEQUIN_DEFAULT_MODEL, json_, sheet_, input_ = "vector";
   int sheet_count_ = 8;
   interpret::InterpretOptions options_;
-  bool no_fit_ = false, no_mirror_ = false;
+  bool no_fit_ = false, no_mirror_ = false, no_refiner_ = false;
   int count_ = 500;
   std::uint64_t seed_ = 900001;
 };

@@ -11,6 +11,7 @@
 #include "mannequin/body/joint_limits.h"
 #include "mannequin/core/error.h"
 #include "mannequin/export/pose_json.h"
+#include "mannequin/interpret/pose_refiner.h"
 #include "mannequin/interpret/training.h"
 #include "mannequin/kinematics/ik_solver.h"
 
@@ -19,6 +20,11 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double ms(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
+
+// The refit's pull towards the answer, per rad^2, against the squared
+// metres by which the refiner's joints are missed: slight, so the joints
+// are met as far as the bones and limits allow.
+constexpr double kRefinerPrior = 1e-3;
 
 struct LimbSegment {
   int proximal, distal;
@@ -60,6 +66,7 @@ void fitCamera(const body::JointPositions& joints, const body::JointArray<Eigen:
 struct Interpreter::Impl {
   InterpreterNet net{nullptr};
   JointLifter joint_lifter{nullptr};  // empty for models without one
+  PoseRefiner pose_refiner{nullptr};  // likewise
   nlohmann::json metadata;
   // The network runs concurrently (inference only reads its weights); the
   // rasterizer's drawing surface is shared, so drawing takes turns.
@@ -69,7 +76,7 @@ struct Interpreter::Impl {
 
 Interpreter::Interpreter(const std::string& model_path, int threads) : impl_(std::make_unique<Impl>()) {
   torch::set_num_threads(std::max(1, threads));
-  impl_->net = loadModel(model_path, &impl_->metadata, &impl_->joint_lifter);
+  impl_->net = loadModel(model_path, &impl_->metadata, &impl_->joint_lifter, &impl_->pose_refiner);
   sketch::RasterOptions ro;
   ro.size = impl_->net->config().raster_size;
   impl_->rasterizer = std::make_unique<sketch::Rasterizer>(ro);
@@ -465,6 +472,32 @@ InterpretResult Interpreter::interpret(const sketch::Sketch& input, const Interp
         recentre(r.pose);
       }
     }
+  }
+  // The pose refiner's correction (pose_refiner.h): it reads the answer as
+  // the interpreter would return it (so the camera into input pixels), and
+  // the pose is solved again to its joints, 3D goals of weight 1 per metre
+  // with only a slight pull towards the answer.
+  if (options.fit && options.pose_refiner && impl_->pose_refiner) {
+    r.scale = camera.scale / to_raster.scale;
+    r.offset = to_raster.applyInverse(camera.offset);
+    r.toward_viewer = toward_viewer;
+    body::JointPositions target = refinedJoints(impl_->pose_refiner, r);
+    // At the skeleton's scale: the refiner's joints are in units of their
+    // own figure's 2D radius, and a target a few per cent larger or smaller
+    // than the bones would have the solve bend limbs to fit it.
+    const body::JointPositions fitted = body::forwardKinematics(skeleton, r.pose).position;
+    double along = 0, squared = 0;
+    for (int j = 0; j < body::kJointCount; ++j) along += target[j].dot(fitted[j]), squared += target[j].squaredNorm();
+    if (squared > 0) {
+      for (Eigen::Vector3d& t : target) t *= along / squared;
+    }
+    kinematics::IkOptions refit = ik;
+    refit.regularization = kRefinerPrior;
+    kinematics::IkProblem problem;
+    problem.reference = r.pose;
+    for (int j = 1; j < body::kJointCount; ++j) problem.goals.push_back(kinematics::positionGoal(j, target[j]));
+    r.pose = kinematics::IkSolver(skeleton, refit).solve(r.pose, problem).pose;
+    recentre(r.pose);
   }
   // Alternatives: the other reading of each clearly foreshortened segment,
   // ranked by the network's probability of that reading and the 2D fit,

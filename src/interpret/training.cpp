@@ -25,6 +25,7 @@
 
 #include "mannequin/core/error.h"
 #include "mannequin/core/png.h"
+#include "mannequin/interpret/interpreter.h"
 #include "mannequin/synth/sample.h"
 
 namespace mannequin::interpret {
@@ -421,7 +422,7 @@ bool TrainConfig::isValid(std::string* why) const {
   if (!atRasterSize(*this, early_raster_size).network.isValid()) {
     return fail("early_raster_size must be a multiple of 16 in [64, 256]");
   }
-  if (!joint_lifter.isValid(why)) return false;
+  if (!joint_lifter.isValid(why) || !pose_refiner.isValid(why)) return false;
   return network.isValid(why);
 }
 
@@ -473,6 +474,7 @@ json TrainConfig::toJson() const {
   j["network"] = network.toJson();
   j["loss"] = weights;
   j["joint_lifter"] = joint_lifter.toJson();
+  j["pose_refiner"] = pose_refiner.toJson();
   return j;
 }
 
@@ -483,6 +485,7 @@ TrainConfig TrainConfig::fromJson(const json& j) {
     json plain = j;
     if (plain.contains("network")) c.network = NetworkConfig::fromJson(plain["network"]);
     if (plain.contains("joint_lifter")) c.joint_lifter = JointLifterConfig::fromJson(plain["joint_lifter"]);
+    if (plain.contains("pose_refiner")) c.pose_refiner = PoseRefinerConfig::fromJson(plain["pose_refiner"]);
     if (plain.contains("loss")) {
       detail::readFields(plain["loss"], c.loss, [](LossWeights& w, auto&& v) { visitLossWeights(w, v); }, "train config",
                          "loss weight");
@@ -490,6 +493,7 @@ TrainConfig TrainConfig::fromJson(const json& j) {
     plain.erase("network");
     plain.erase("loss");
     plain.erase("joint_lifter");
+    plain.erase("pose_refiner");
     detail::readFields(plain, c, [](TrainConfig& t, auto&& v) { visitFields(t, v); }, "train config", "field");
   } catch (const json::exception& e) {
     throw InputError(std::string("train config: ") + e.what());
@@ -500,7 +504,8 @@ TrainConfig TrainConfig::fromJson(const json& j) {
   return c;
 }
 
-void saveModel(const std::string& path, InterpreterNet& net, const json& metadata, JointLifter joint_lifter) {
+void saveModel(const std::string& path, InterpreterNet& net, const json& metadata, JointLifter joint_lifter,
+               PoseRefiner pose_refiner) {
   // The file holds the weights in float16: half the size (the shipped model
   // must stay under 20 MB); v6 stored so read its split the same to the
   // digits eval prints, but for one depth sign of 776. loadModel widens
@@ -520,6 +525,15 @@ void saveModel(const std::string& path, InterpreterNet& net, const json& metadat
     stored_lifter->save(lifter_archive);
     archive.write("joint_lifter", lifter_archive);
     meta["joint_lifter"] = {{"hidden", joint_lifter->hidden()}, {"layers", joint_lifter->layers()}};
+  }
+  if (pose_refiner) {
+    PoseRefiner stored_refiner(pose_refiner->hidden());
+    copyMatchingWeights(*pose_refiner, *stored_refiner);
+    castFloatingTensors(*stored_refiner, torch::kHalf);
+    torch::serialize::OutputArchive refiner_archive;
+    stored_refiner->save(refiner_archive);
+    archive.write("pose_refiner", refiner_archive);
+    meta["pose_refiner"] = {{"hidden", pose_refiner->hidden()}};
   }
   meta["format"] = "mannequin-interpreter/1";
   meta["weights"] = "float16";
@@ -575,12 +589,34 @@ void loadWeights(torch::nn::Module& module, torch::serialize::InputArchive& arch
 
 }  // namespace
 
-InterpreterNet loadModel(const std::string& path, json* metadata, JointLifter* joint_lifter) {
+InterpreterNet loadModel(const std::string& path, json* metadata, JointLifter* joint_lifter,
+                         PoseRefiner* pose_refiner) {
   torch::serialize::InputArchive archive;
   const json meta = openModel(path, archive);
   InterpreterNet net(NetworkConfig::fromJson(meta["network"]));
   loadWeights(*net, archive, meta, path);
   if (metadata) *metadata = meta;
+  if (pose_refiner) {
+    *pose_refiner = nullptr;
+    if (meta.contains("pose_refiner")) {
+      PoseRefinerConfig size;
+      try {
+        size.hidden = meta["pose_refiner"].at("hidden").get<int>();
+      } catch (const json::exception&) {
+        throw InputError(path + ": its pose refiner's size is not readable");
+      }
+      std::string why;
+      if (!size.isValid(&why)) throw InputError(path + ": " + why);
+      *pose_refiner = PoseRefiner(size.hidden);
+      torch::serialize::InputArchive refiner_archive;
+      try {
+        archive.read("pose_refiner", refiner_archive);
+      } catch (const c10::Error&) {
+        throw InputError(path + ": its metadata names a pose refiner the file does not hold");
+      }
+      loadWeights(**pose_refiner, refiner_archive, meta, path);
+    }
+  }
   if (!joint_lifter) return net;
   *joint_lifter = nullptr;
   if (!meta.contains("joint_lifter")) return net;
@@ -666,10 +702,14 @@ TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log) {
     torch::load(net, checkpoint.string());
     torch::load(optimizer, optimizer_file.string());
     log << "resuming " << config.name << " at step " << step << "\n";
-    if (!config.init_from.empty() && fs::exists(config.init_from)) loadModel(config.init_from, &init_metadata);
+    if (!config.init_from.empty() && fs::exists(config.init_from)) {
+      loadModel(config.init_from, &init_metadata, joint_lifter ? nullptr : &joint_lifter);
+    }
   } else {
     if (!config.init_from.empty()) {
-      const int copied = copyMatchingWeights(*loadModel(config.init_from, &init_metadata), *net);
+      // A model started from keeps its joint lifter unless this run trains one.
+      InterpreterNet init = loadModel(config.init_from, &init_metadata, joint_lifter ? nullptr : &joint_lifter);
+      const int copied = copyMatchingWeights(*init, *net);
       log << "started from " << config.init_from << ": " << copied << " tensors copied\n";
     }
     std::ofstream header(log_csv);
@@ -765,6 +805,29 @@ TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log) {
       if (k == 0) fs::copy_file(path, config.model_out, fs::copy_options::overwrite_existing);
       log << "wrote " << path << "\n";
     }
+  }
+  if (config.pose_refiner.enabled()) {
+    // Phase 3, the pose refiner, on the finished model's answers to sketches
+    // of the training style from sample indices the network never drew
+    // (its own start at 0, its spares at 2^40).
+    const auto refiner_start = std::chrono::steady_clock::now();
+    json meta;
+    JointLifter lifter{nullptr};
+    InterpreterNet finished = loadModel(config.model_out, &meta, &lifter);
+    PoseRefiner refiner{nullptr};
+    {
+      Interpreter interpreter(config.model_out, 1);
+      synth::SynthOptions data = trainingSynthOptions(config, config.seed);
+      data.raster = false;  // the interpreter draws its own
+      refiner = trainPoseRefiner(config.pose_refiner, interpreter, data, std::uint64_t(1) << 41, config.threads, log);
+    }
+    torch::set_num_threads(config.threads);
+    const double refiner_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - refiner_start).count();
+    summary.seconds += refiner_seconds;
+    meta["pose_refiner_seconds"] = refiner_seconds;
+    meta["seconds"] = summary.seconds;
+    saveModel(config.model_out, finished, meta, lifter, refiner);
   }
   log << "wrote " << config.model_out << " after " << config.steps << " steps ("
       << detail::clock(summary.seconds) << ")\n";

@@ -93,6 +93,10 @@ struct InterpretOptions {
   // side a probability below 1 - sign_confidence.
   double min_out_of_plane = 0.2;
   double sign_confidence = 0.6;
+  // Models with a pose refiner (pose_refiner.h): after the depth signs, the
+  // pose is solved again, within limits, to the joints the refiner puts
+  // where the answer's come from; false keeps the fit's answer.
+  bool pose_refiner = true;
 };
 
 struct Alternative {

@@ -27,6 +27,7 @@
 
 #include "mannequin/interpret/joint_lifter.h"
 #include "mannequin/interpret/network.h"
+#include "mannequin/interpret/pose_refiner.h"
 #include "mannequin/synth/sample.h"
 
 namespace mannequin::interpret {
@@ -100,6 +101,9 @@ struct TrainConfig {
   NetworkConfig network;
   LossWeights loss;
   JointLifterConfig joint_lifter;  // off unless its epochs are > 0
+  // Off unless its samples are > 0: trained last, on the finished model's
+  // answers to training-style sketches the network never saw.
+  PoseRefinerConfig pose_refiner;
 
   bool isValid(std::string* why = nullptr) const;
   nlohmann::json toJson() const;
@@ -120,14 +124,14 @@ synth::SynthOptions trainingSynthOptions(const TrainConfig& config, std::uint64_
 TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log);
 
 // Model files: the network's weights plus its config and training
-// metadata, and the joint lifter if the model has one.
+// metadata, and the joint lifter and pose refiner if the model has them.
 void saveModel(const std::string& path, InterpreterNet& net, const nlohmann::json& metadata,
-               JointLifter joint_lifter = nullptr);
+               JointLifter joint_lifter = nullptr, PoseRefiner pose_refiner = nullptr);
 // Throws InputError if the file is missing or not a model of this program.
-// With `joint_lifter`, also reads the model's joint lifter into it (an
-// empty holder, nullptr, if the model has none).
+// With `joint_lifter` (`pose_refiner`), also reads the model's joint lifter
+// (pose refiner) into it: an empty holder, nullptr, if the model has none.
 InterpreterNet loadModel(const std::string& path, nlohmann::json* metadata = nullptr,
-                         JointLifter* joint_lifter = nullptr);
+                         JointLifter* joint_lifter = nullptr, PoseRefiner* pose_refiner = nullptr);
 // The model's joint lifter, or an empty holder if it has none.
 JointLifter loadJointLifter(const std::string& path);
 

@@ -1,0 +1,240 @@
+#include "mannequin/interpret/pose_refiner.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <mutex>
+#include <numeric>
+#include <ostream>
+#include <random>
+#include <thread>
+#include <vector>
+
+#include "config_fields.h"
+#include "training_loop.h"
+
+#include "mannequin/body/forward_kinematics.h"
+#include "mannequin/core/error.h"
+
+namespace mannequin::interpret {
+namespace {
+
+using nlohmann::json;
+constexpr int J = body::kJointCount;
+constexpr int kOutputs = 3 * J;
+
+template <typename Config, typename Visit>
+void visitFields(Config& c, Visit&& visit) {
+  visit("hidden", c.hidden);
+  visit("samples", c.samples);
+  visit("epochs", c.epochs);
+  visit("batch", c.batch);
+  visit("learning_rate", c.learning_rate);
+  visit("min_learning_rate", c.min_learning_rate);
+  visit("weight_decay", c.weight_decay);
+  visit("dropout", c.dropout);
+  visit("log_every", c.log_every);
+}
+
+// The RMS distance of the joints from the pelvis in the image plane (x, y).
+double radius2d(const body::JointPositions& p) {
+  double sum = 0;
+  for (int j = 0; j < J; ++j) sum += (p[j] - p[body::kPelvis]).head<2>().squaredNorm();
+  return std::max(std::sqrt(sum / J), 1e-9);
+}
+
+}  // namespace
+
+bool PoseRefinerConfig::isValid(std::string* why) const {
+  auto fail = [&](const char* message) {
+    if (why) *why = std::string("pose_refiner config: ") + message;
+    return false;
+  };
+  if (hidden < 8 || hidden > 4096) return fail("hidden must be in [8, 4096]");
+  if (samples < 0 || epochs < 1 || batch < 1 || batch > 65536) {
+    return fail("samples must be >= 0, epochs >= 1 and batch in [1, 65536]");
+  }
+  if (!(learning_rate > 0) || !(min_learning_rate >= 0) || log_every < 1) {
+    return fail("learning_rate must be > 0, min_learning_rate >= 0 and log_every >= 1");
+  }
+  if (!(weight_decay >= 0 && weight_decay <= 1) || !(dropout >= 0 && dropout < 1)) {
+    return fail("weight_decay must be in [0, 1] and dropout in [0, 1)");
+  }
+  return true;
+}
+
+json PoseRefinerConfig::toJson() const {
+  json j = json::object();
+  visitFields(*this, [&](const char* key, const auto& value) { j[key] = value; });
+  return j;
+}
+
+PoseRefinerConfig PoseRefinerConfig::fromJson(const json& j) {
+  PoseRefinerConfig c;
+  detail::readFields(j, c, [](PoseRefinerConfig& t, auto&& v) { visitFields(t, v); }, "pose_refiner config", "field");
+  std::string why;
+  if (!c.isValid(&why)) throw InputError(why);
+  return c;
+}
+
+RefinerInput refinerInput(const InterpretResult& a) {
+  const body::Skeleton skeleton = body::Skeleton::fromShape(a.shape);
+  const body::JointPositions fitted = body::forwardKinematics(skeleton, a.pose).position;
+  const body::JointPositions lifted = body::forwardKinematics(skeleton, a.lifted).position;
+  RefinerInput in;
+  in.radius = radius2d(fitted);
+  const double lifted_radius = radius2d(lifted);
+  float* f = in.features.data();
+  for (int j = 0; j < J; ++j) {
+    for (int k = 0; k < 3; ++k) *f++ = float((fitted[j][k] - fitted[body::kPelvis][k]) / in.radius);
+  }
+  // The detections into the camera frame (input pixels, y down -> metres, y up), about the detected pelvis.
+  auto camera = [&](const Eigen::Vector2d& pixel) {
+    return Eigen::Vector2d((pixel.x() - a.offset.x()) / a.scale, (a.offset.y() - pixel.y()) / a.scale);
+  };
+  const Eigen::Vector2d pelvis = camera(a.detected[body::kPelvis]);
+  for (int j = 0; j < J; ++j) {
+    const Eigen::Vector2d d = (camera(a.detected[j]) - pelvis) / in.radius;
+    *f++ = float(d.x());
+    *f++ = float(d.y());
+  }
+  for (int j = 0; j < J; ++j) *f++ = float(a.confidence[j]);
+  for (int j = 0; j < J; ++j) *f++ = float(a.toward_viewer[j] - 0.5);
+  for (int j = 0; j < J; ++j) {
+    for (int k = 0; k < 3; ++k) *f++ = float((lifted[j][k] - lifted[body::kPelvis][k]) / lifted_radius);
+  }
+  return in;
+}
+
+std::array<float, kOutputs> refinerTarget(const body::JointPositions& joints) {
+  const double radius = radius2d(joints);
+  std::array<float, kOutputs> t{};
+  for (int j = 0; j < J; ++j) {
+    for (int k = 0; k < 3; ++k) t[3 * j + k] = float((joints[j][k] - joints[body::kPelvis][k]) / radius);
+  }
+  return t;
+}
+
+PoseRefinerImpl::PoseRefinerImpl(int hidden, double dropout) : hidden_(hidden) {
+  mlp_ = torch::nn::Sequential(torch::nn::Linear(kRefinerInputs, hidden), torch::nn::ReLU(),
+                               torch::nn::Dropout(dropout), torch::nn::Linear(hidden, hidden), torch::nn::ReLU(),
+                               torch::nn::Dropout(dropout), torch::nn::Linear(hidden, kOutputs));
+  register_module("mlp", mlp_);
+}
+
+torch::Tensor PoseRefinerImpl::forward(const torch::Tensor& features) {
+  const torch::Tensor fitted = features.slice(1, 0, kOutputs);
+  return (fitted + mlp_->forward(features)).reshape({features.size(0), J, 3});
+}
+
+body::JointPositions refinedJoints(PoseRefiner& refiner, const InterpretResult& answer) {
+  torch::NoGradGuard no_grad;
+  RefinerInput in = refinerInput(answer);
+  const torch::Tensor out = refiner->forward(torch::from_blob(in.features.data(), {1, kRefinerInputs})).contiguous();
+  const auto o = out.accessor<float, 3>();
+  body::JointPositions joints;
+  for (int j = 0; j < J; ++j) joints[j] = in.radius * Eigen::Vector3d(o[0][j][0], o[0][j][1], o[0][j][2]);
+  return joints;
+}
+
+PoseRefiner trainPoseRefiner(const PoseRefinerConfig& config, Interpreter& interpreter,
+                             const synth::SynthOptions& data, std::uint64_t first_index, int threads,
+                             std::ostream& log) {
+  std::string why;
+  if (!config.isValid(&why)) throw InputError(why);
+  if (!config.enabled()) throw InputError("pose_refiner config: samples must be > 0 to train a pose refiner");
+  const auto start = std::chrono::steady_clock::now();
+  auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+
+  // The answers, once: each worker interprets every `threads`-th sketch. A
+  // sketch that draws nothing or that the interpreter refuses is left out.
+  const int N = config.samples;
+  std::vector<std::array<float, kRefinerInputs>> inputs(N);
+  std::vector<std::array<float, kOutputs>> targets(N);
+  std::vector<char> kept(N, 0);
+  std::atomic<int> next{0}, done{0};
+  std::mutex log_mutex;
+  const int every = std::max(1, N / 20);
+  auto work = [&] {
+    synth::SampleGenerator generator(data);
+    InterpretOptions options;
+    options.pose_refiner = false;
+    options.max_alternatives = 0;  // they leave the answer as it is
+    for (int n; (n = next++) < N;) {
+      const synth::SyntheticSample s = generator.generate(first_index + std::uint64_t(n));
+      if (!s.drawn.rendered.sketch.strokes.empty()) {
+        try {
+          const InterpretResult answer = interpreter.interpret(s.drawn.rendered.sketch, options);
+          inputs[n] = refinerInput(answer).features;
+          targets[n] = refinerTarget(
+              body::forwardKinematics(body::Skeleton::fromShape(s.body.shape), s.camera_pose).position);
+          kept[n] = 1;
+        } catch (const InputError&) {
+          // An unreadable sketch teaches nothing; the others still count.
+        }
+      }
+      const int finished = ++done;
+      if (finished % every == 0 || finished == N) {
+        const std::lock_guard<std::mutex> lock(log_mutex);
+        const double rate = finished / std::max(seconds(), 1e-9);
+        log << "pose refiner: " << finished << "/" << N << " sketches interpreted (" << int(rate)
+            << " a second)  ETA " << detail::clock((N - finished) / std::max(rate, 1e-9)) << std::endl;
+      }
+    }
+  };
+  std::vector<std::thread> workers;
+  for (int t = 0; t < std::max(1, threads); ++t) workers.emplace_back(work);
+  for (std::thread& w : workers) w.join();
+  torch::set_num_threads(std::max(1, threads));  // the interpreter may have set one per worker
+  std::vector<int> order;
+  for (int n = 0; n < N; ++n) {
+    if (kept[n]) order.push_back(n);
+  }
+  const int M = int(order.size());
+  if (M < config.batch) {
+    throw InputError("pose refiner: only " + std::to_string(M) + " of " + std::to_string(N) +
+                     " sketches could be read, fewer than a batch; give more samples");
+  }
+
+  PoseRefiner refiner(config.hidden, config.dropout);
+  torch::optim::AdamW optimizer(refiner->parameters(),
+                                torch::optim::AdamWOptions(config.learning_rate).weight_decay(config.weight_decay));
+  const int B = config.batch, per_epoch = M / B, total = per_epoch * config.epochs;
+  std::mt19937_64 rng(first_index * 31 + 7);
+  std::vector<float> x(size_t(B) * kRefinerInputs), y(size_t(B) * kOutputs);
+  const double training_start = seconds();
+  double running = 0;
+  refiner->train();
+  for (int step = 0; step < total; ++step) {
+    if (step % per_epoch == 0) std::shuffle(order.begin(), order.end(), rng);
+    const double lr = detail::cosineDecay(config.learning_rate, config.min_learning_rate, double(step) / total);
+    for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamWOptions&>(group.options()).lr(lr);
+    for (int b = 0; b < B; ++b) {
+      const int n = order[size_t(step % per_epoch) * B + b];
+      std::memcpy(&x[size_t(b) * kRefinerInputs], inputs[n].data(), sizeof(float) * kRefinerInputs);
+      std::memcpy(&y[size_t(b) * kOutputs], targets[n].data(), sizeof(float) * kOutputs);
+    }
+    const torch::Tensor predicted = refiner->forward(torch::from_blob(x.data(), {B, kRefinerInputs}));
+    // The mean joint distance, in radii.
+    const torch::Tensor loss = (predicted - torch::from_blob(y.data(), {B, J, 3})).norm(2, 2).mean();
+    optimizer.zero_grad();
+    loss.backward();
+    optimizer.step();
+    const double value = loss.item<double>();
+    running = step == 0 ? value : 0.98 * running + 0.02 * value;
+    if ((step + 1) % config.log_every == 0 || step + 1 == total) {
+      const double rate = double(step + 1) * B / std::max(seconds() - training_start, 1e-9);
+      char line[200];
+      std::snprintf(line, sizeof line, "pose refiner: step %d/%d  loss %.4f  lr %.1e  %.0f samples/s  ETA %s",
+                    step + 1, total, running, lr, rate, detail::clock((total - step - 1) * double(B) / rate).c_str());
+      log << line << std::endl;
+    }
+  }
+  refiner->eval();
+  log << "pose refiner: " << M << " answers, trained in " << detail::clock(seconds()) << "\n";
+  return refiner;
+}
+
+}  // namespace mannequin::interpret
