@@ -38,4 +38,23 @@ void readFields(const nlohmann::json& j, Target& target, VisitFields&& visit_fie
   }
 }
 
+// A config whose fields are all plain JSON values, written through its visitor.
+template <typename Config, typename VisitFields>
+nlohmann::json writeFields(const Config& config, VisitFields&& visit_fields) {
+  nlohmann::json j = nlohmann::json::object();
+  visit_fields(config, [&](const char* key, const auto& value) { j[key] = value; });
+  return j;
+}
+
+// Such a config read from JSON (the keys not given keep their defaults),
+// then checked with its isValid; throws InputError naming what is wrong.
+template <typename Config, typename VisitFields>
+Config readConfig(const nlohmann::json& j, VisitFields&& visit_fields, const std::string& context) {
+  Config config;
+  readFields(j, config, visit_fields, context, "field");
+  std::string why;
+  if (!config.isValid(&why)) throw InputError(why);
+  return config;
+}
+
 }  // namespace mannequin::interpret::detail

@@ -112,17 +112,11 @@ bool JointLifterConfig::isValid(std::string* why) const {
 }
 
 json JointLifterConfig::toJson() const {
-  json j = json::object();
-  visitFields(*this, [&](const char* key, const auto& value) { j[key] = value; });
-  return j;
+  return detail::writeFields(*this, [](auto& c, auto&& visit) { visitFields(c, visit); });
 }
 
 JointLifterConfig JointLifterConfig::fromJson(const json& j) {
-  JointLifterConfig c;
-  detail::readFields(j, c, [](JointLifterConfig& t, auto&& v) { visitFields(t, v); }, "joint_lifter config", "field");
-  std::string why;
-  if (!c.isValid(&why)) throw InputError(why);
-  return c;
+  return detail::readConfig<JointLifterConfig>(j, [](auto& c, auto&& visit) { visitFields(c, visit); }, "joint_lifter config");
 }
 
 JointLifterImpl::JointLifterImpl(int hidden, int layers) : hidden_(hidden), layers_(layers) {

@@ -66,17 +66,11 @@ bool PoseRefinerConfig::isValid(std::string* why) const {
 }
 
 json PoseRefinerConfig::toJson() const {
-  json j = json::object();
-  visitFields(*this, [&](const char* key, const auto& value) { j[key] = value; });
-  return j;
+  return detail::writeFields(*this, [](auto& c, auto&& visit) { visitFields(c, visit); });
 }
 
 PoseRefinerConfig PoseRefinerConfig::fromJson(const json& j) {
-  PoseRefinerConfig c;
-  detail::readFields(j, c, [](PoseRefinerConfig& t, auto&& v) { visitFields(t, v); }, "pose_refiner config", "field");
-  std::string why;
-  if (!c.isValid(&why)) throw InputError(why);
-  return c;
+  return detail::readConfig<PoseRefinerConfig>(j, [](auto& c, auto&& visit) { visitFields(c, visit); }, "pose_refiner config");
 }
 
 RefinerInput refinerInput(const InterpretResult& a) {

@@ -504,6 +504,21 @@ TrainConfig TrainConfig::fromJson(const json& j) {
   return c;
 }
 
+namespace {
+
+// Writes `module`'s weights in float16 into `archive` as the sub-archive
+// `key`, through `stored`, an empty module of the same shape.
+void writeHalfWeights(torch::serialize::OutputArchive& archive, const char* key, torch::nn::Module& module,
+                      torch::nn::Module& stored) {
+  copyMatchingWeights(module, stored);
+  castFloatingTensors(stored, torch::kHalf);
+  torch::serialize::OutputArchive sub;
+  stored.save(sub);
+  archive.write(key, sub);
+}
+
+}  // namespace
+
 void saveModel(const std::string& path, InterpreterNet& net, const json& metadata, JointLifter joint_lifter,
                PoseRefiner pose_refiner) {
   // The file holds the weights in float16: half the size (the shipped model
@@ -518,21 +533,13 @@ void saveModel(const std::string& path, InterpreterNet& net, const json& metadat
   json meta = metadata;
   meta["network"] = net->config().toJson();
   if (joint_lifter) {
-    JointLifter stored_lifter(joint_lifter->hidden(), joint_lifter->layers());
-    copyMatchingWeights(*joint_lifter, *stored_lifter);
-    castFloatingTensors(*stored_lifter, torch::kHalf);
-    torch::serialize::OutputArchive lifter_archive;
-    stored_lifter->save(lifter_archive);
-    archive.write("joint_lifter", lifter_archive);
+    JointLifter stored(joint_lifter->hidden(), joint_lifter->layers());
+    writeHalfWeights(archive, "joint_lifter", *joint_lifter, *stored);
     meta["joint_lifter"] = {{"hidden", joint_lifter->hidden()}, {"layers", joint_lifter->layers()}};
   }
   if (pose_refiner) {
-    PoseRefiner stored_refiner(pose_refiner->hidden());
-    copyMatchingWeights(*pose_refiner, *stored_refiner);
-    castFloatingTensors(*stored_refiner, torch::kHalf);
-    torch::serialize::OutputArchive refiner_archive;
-    stored_refiner->save(refiner_archive);
-    archive.write("pose_refiner", refiner_archive);
+    PoseRefiner stored(pose_refiner->hidden());
+    writeHalfWeights(archive, "pose_refiner", *pose_refiner, *stored);
     meta["pose_refiner"] = {{"hidden", pose_refiner->hidden()}};
   }
   meta["format"] = "mannequin-interpreter/1";
@@ -587,6 +594,34 @@ void loadWeights(torch::nn::Module& module, torch::serialize::InputArchive& arch
   module.eval();
 }
 
+// Reads the sub-archive `key` (a part the metadata names: "joint lifter")
+// into `module`, built to the size the metadata gives.
+void loadPart(torch::serialize::InputArchive& archive, const char* key, const std::string& part,
+              torch::nn::Module& module, const json& meta, const std::string& path) {
+  torch::serialize::InputArchive sub;
+  try {
+    archive.read(key, sub);
+  } catch (const c10::Error&) {
+    throw InputError(path + ": its metadata names a " + part + " the file does not hold");
+  }
+  loadWeights(module, sub, meta, path);
+}
+
+// The sizes a model's metadata gives its part `key`, read with `read`; a
+// missing or wrong-typed one is an InputError naming the part.
+template <typename Config, typename Read>
+Config partSize(const json& meta, const char* key, const std::string& part, const std::string& path, Read read) {
+  Config size;
+  try {
+    read(meta[key], size);
+  } catch (const json::exception&) {
+    throw InputError(path + ": its " + part + "'s size is not readable");
+  }
+  std::string why;
+  if (!size.isValid(&why)) throw InputError(path + ": " + why);
+  return size;
+}
+
 }  // namespace
 
 InterpreterNet loadModel(const std::string& path, json* metadata, JointLifter* joint_lifter,
@@ -599,44 +634,26 @@ InterpreterNet loadModel(const std::string& path, json* metadata, JointLifter* j
   if (pose_refiner) {
     *pose_refiner = nullptr;
     if (meta.contains("pose_refiner")) {
-      PoseRefinerConfig size;
-      try {
-        size.hidden = meta["pose_refiner"].at("hidden").get<int>();
-      } catch (const json::exception&) {
-        throw InputError(path + ": its pose refiner's size is not readable");
-      }
-      std::string why;
-      if (!size.isValid(&why)) throw InputError(path + ": " + why);
+      const auto size = partSize<PoseRefinerConfig>(meta, "pose_refiner", "pose refiner", path,
+                                                    [](const json& j, PoseRefinerConfig& c) {
+                                                      c.hidden = j.at("hidden").get<int>();
+                                                    });
       *pose_refiner = PoseRefiner(size.hidden);
-      torch::serialize::InputArchive refiner_archive;
-      try {
-        archive.read("pose_refiner", refiner_archive);
-      } catch (const c10::Error&) {
-        throw InputError(path + ": its metadata names a pose refiner the file does not hold");
-      }
-      loadWeights(**pose_refiner, refiner_archive, meta, path);
+      loadPart(archive, "pose_refiner", "pose refiner", **pose_refiner, meta, path);
     }
   }
-  if (!joint_lifter) return net;
-  *joint_lifter = nullptr;
-  if (!meta.contains("joint_lifter")) return net;
-  JointLifterConfig shape;
-  try {
-    shape.hidden = meta["joint_lifter"].at("hidden").get<int>();
-    shape.layers = meta["joint_lifter"].at("layers").get<int>();
-  } catch (const json::exception&) {
-    throw InputError(path + ": its joint lifter's size is not readable");
+  if (joint_lifter) {
+    *joint_lifter = nullptr;
+    if (meta.contains("joint_lifter")) {
+      const auto size = partSize<JointLifterConfig>(meta, "joint_lifter", "joint lifter", path,
+                                                    [](const json& j, JointLifterConfig& c) {
+                                                      c.hidden = j.at("hidden").get<int>();
+                                                      c.layers = j.at("layers").get<int>();
+                                                    });
+      *joint_lifter = JointLifter(size.hidden, size.layers);
+      loadPart(archive, "joint_lifter", "joint lifter", **joint_lifter, meta, path);
+    }
   }
-  std::string why;
-  if (!shape.isValid(&why)) throw InputError(path + ": " + why);
-  *joint_lifter = JointLifter(shape.hidden, shape.layers);
-  torch::serialize::InputArchive lifter_archive;
-  try {
-    archive.read("joint_lifter", lifter_archive);
-  } catch (const c10::Error&) {
-    throw InputError(path + ": its metadata names a joint lifter the file does not hold");
-  }
-  loadWeights(**joint_lifter, lifter_archive, meta, path);
   return net;
 }
 

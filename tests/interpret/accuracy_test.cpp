@@ -18,19 +18,20 @@
 namespace mannequin::interpret {
 namespace {
 
-// Measured at shipping (docs/model-card.md, interpreter-v15, read with the
+// Measured at shipping (docs/model-card.md, interpreter-v20, read with the
 // mirror average, the joints read near each heatmap's peak and read again
-// near the fit, the joint lifter's depth blended in) plus a margin of about 10%.
-constexpr double kMaxPaMpjpeLimbs = 0.122;  // metres (measured 0.1109 on 150 sketches)
-constexpr double kMaxMpjpe = 0.121;         // metres (0.1104)
+// near the fit, the joint lifter's depth blended in, the pose refiner's
+// correction solved for) plus a margin of about 10%.
+constexpr double kMaxPaMpjpeLimbs = 0.119;  // metres (measured 0.1081 on 150 sketches)
+constexpr double kMaxMpjpe = 0.117;         // metres (0.1065)
 constexpr double kMaxJoint2dPx = 14.3;      // pixels of a 512-pixel canvas (12.96)
-constexpr double kMaxChamfer = 0.059;       // metres (0.0533)
+constexpr double kMaxChamfer = 0.057;       // metres (0.0521)
 // Limbs that truly leave the image plane by > 30% of their length and come
 // out pointing the right way (toward or away from the viewer); chance is 0.5.
-constexpr double kMinDepthSignAccuracy = 0.80;  // (0.872 of 776)
+constexpr double kMinDepthSignAccuracy = 0.80;  // (0.881 of 776)
 // The same split drawn into images and traced back, as `infer` reads PNG
-// scans (measured 0.1106 on 150 sketches).
-constexpr double kMaxScanPaMpjpeLimbs = 0.123;
+// scans (measured 0.1085 on 150 sketches).
+constexpr double kMaxScanPaMpjpeLimbs = 0.120;
 
 const std::string kModel = std::string(MANNEQUIN_SOURCE_DIR) + "/models/interpreter.pt";
 
@@ -121,11 +122,27 @@ TEST(ShippedModel, ItsJointLifterReadsTheLimbsBetter) {
   EXPECT_NEAR(blended.joint2d_px, alone.joint2d_px, 1e-9) << "the blend changes the depth, not the 2D reading";
 }
 
+// The shipped model carries a pose refiner (a learned correction of the
+// fitted joints), and the pose solved again to its joints reads the limbs
+// better than the fit's answer, from the same 2D reading (interpreter-v20:
+// 2.1 mm better over 500 sketches of --seed 900002, SE 0.6).
+TEST(ShippedModel, ItsPoseRefinerReadsTheLimbsBetter) {
+  PoseRefiner refiner{nullptr};
+  loadModel(kModel, nullptr, nullptr, &refiner);
+  ASSERT_TRUE(refiner);
+  InterpretOptions fit_only;
+  fit_only.pose_refiner = false;
+  const EvalResult refined = evaluateModel(kModel, heldOutStyle(900002), 150);
+  const EvalResult plain = evaluateModel(kModel, heldOutStyle(900002), 150, fit_only);
+  EXPECT_LT(refined.pa_mpjpe_limbs, plain.pa_mpjpe_limbs);
+  EXPECT_NEAR(refined.joint2d_px, plain.joint2d_px, 1e-9) << "the refiner moves the mannequin, not the 2D reading";
+}
+
 // A limb drawn foreshortened may point toward the viewer or away: the
 // alternatives offer the other way for such limbs, each drawing the same
 // lines as the answer with the named limb turned through the image plane.
-// One of the offered poses is often better than the answer (interpreter-v15
-// on all 150, five offered: 0.0965 m for the best, against 0.1109 for the answer).
+// One of the offered poses is often better than the answer (interpreter-v20
+// on all 150, five offered: 0.0938 m for the best, against 0.1081 for the answer).
 TEST(ShippedModel, OffersForeshortenedLimbsTurnedTheOtherWayInDepth) {
   const std::map<std::string, std::pair<int, int>> segments = {
       {"left upper arm", {body::kLeftShoulder, body::kLeftElbow}},

@@ -94,8 +94,8 @@ struct InterpretOptions {
   double min_out_of_plane = 0.2;
   double sign_confidence = 0.6;
   // Models with a pose refiner (pose_refiner.h): after the depth signs, the
-  // pose is solved again, within limits, to the joints the refiner puts
-  // where the answer's come from; false keeps the fit's answer.
+  // pose is solved again, within limits, to the refiner's correction of its
+  // joints; false keeps the fit's answer, as a model without one does.
   bool pose_refiner = true;
 };
 
