@@ -116,7 +116,8 @@ json JointLifterConfig::toJson() const {
 }
 
 JointLifterConfig JointLifterConfig::fromJson(const json& j) {
-  return detail::readConfig<JointLifterConfig>(j, [](auto& c, auto&& visit) { visitFields(c, visit); }, "joint_lifter config");
+  return detail::readConfig<JointLifterConfig>(
+      j, [](auto& c, auto&& visit) { visitFields(c, visit); }, "joint_lifter config");
 }
 
 JointLifterImpl::JointLifterImpl(int hidden, int layers) : hidden_(hidden), layers_(layers) {

@@ -70,7 +70,8 @@ json PoseRefinerConfig::toJson() const {
 }
 
 PoseRefinerConfig PoseRefinerConfig::fromJson(const json& j) {
-  return detail::readConfig<PoseRefinerConfig>(j, [](auto& c, auto&& visit) { visitFields(c, visit); }, "pose_refiner config");
+  return detail::readConfig<PoseRefinerConfig>(
+      j, [](auto& c, auto&& visit) { visitFields(c, visit); }, "pose_refiner config");
 }
 
 RefinerInput refinerInput(const InterpretResult& a) {
