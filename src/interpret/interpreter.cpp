@@ -304,6 +304,7 @@ InterpretResult Interpreter::interpret(const sketch::Sketch& input, const Interp
     r.confidence[j] = reading.confidence[j];
   }
   const body::JointArray<double>& toward_viewer = reading.toward_viewer;
+  r.toward_viewer = toward_viewer;
   r.lifted = reading.lifted;
   r.shape = shapeFromVector(reading.shape.data());
   r.stroke_parts = strokeParts(input, out.mask_logits, to_raster, S);
@@ -340,6 +341,11 @@ InterpretResult Interpreter::interpret(const sketch::Sketch& input, const Interp
   auto recentre = [&](body::Pose& pose) {
     camera.offset += camera.scale * Eigen::Vector2d(pose.translation.x(), -pose.translation.y());
     pose.translation.setZero();
+  };
+  // The answer's camera, from the fit's raster pixels into the input's.
+  auto setInputCamera = [&] {
+    r.scale = camera.scale / to_raster.scale;
+    r.offset = to_raster.applyInverse(camera.offset);
   };
   r.pose = r.lifted;
   if (options.fit) {
@@ -478,19 +484,8 @@ InterpretResult Interpreter::interpret(const sketch::Sketch& input, const Interp
   // the pose is solved again to its joints, 3D goals of weight 1 per metre
   // with only a slight pull towards the answer.
   if (options.fit && options.pose_refiner && impl_->pose_refiner) {
-    r.scale = camera.scale / to_raster.scale;
-    r.offset = to_raster.applyInverse(camera.offset);
-    r.toward_viewer = toward_viewer;
-    body::JointPositions target = refinedJoints(impl_->pose_refiner, r);
-    // At the skeleton's scale: the refiner's joints are in units of their
-    // own figure's 2D radius, and a target a few per cent larger or smaller
-    // than the bones would have the solve bend limbs to fit it.
-    const body::JointPositions fitted = body::forwardKinematics(skeleton, r.pose).position;
-    double along = 0, squared = 0;
-    for (int j = 0; j < body::kJointCount; ++j) along += target[j].dot(fitted[j]), squared += target[j].squaredNorm();
-    if (squared > 0) {
-      for (Eigen::Vector3d& t : target) t *= along / squared;
-    }
+    setInputCamera();
+    const body::JointPositions target = refinedJoints(impl_->pose_refiner, r);
     kinematics::IkOptions refit = ik;
     refit.regularization = kRefinerPrior;
     kinematics::IkProblem problem;
@@ -545,10 +540,7 @@ InterpretResult Interpreter::interpret(const sketch::Sketch& input, const Interp
     r.alternatives.push_back(facingFlip(r.pose, fk, toward_viewer));
     std::sort(r.alternatives.begin(), r.alternatives.end(), [](const Alternative& a, const Alternative& b) { return a.score > b.score; });
   }
-  // Camera into input pixels.
-  r.scale = camera.scale / to_raster.scale;
-  r.offset = to_raster.applyInverse(camera.offset);
-  r.toward_viewer = toward_viewer;
+  setInputCamera();
   const auto t3 = Clock::now();
   r.normalize_ms = ms(t0, t1);
   r.network_ms = ms(t1, t2);

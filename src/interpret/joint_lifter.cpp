@@ -101,9 +101,7 @@ bool JointLifterConfig::isValid(std::string* why) const {
   if (epochs < 0 || batch < 1 || batch > 65536 || samples < batch) {
     return fail("epochs must be >= 0, batch in [1, 65536] and samples >= batch");
   }
-  if (!(learning_rate > 0) || !(min_learning_rate >= 0) || log_every < 1) {
-    return fail("learning_rate must be > 0, min_learning_rate >= 0 and log_every >= 1");
-  }
+  if (!detail::scheduleIsValid(learning_rate, min_learning_rate, log_every)) return fail(detail::kScheduleRule);
   if (!(bone_length_noise >= 0 && bone_length_noise <= 1) || !(max_jitter >= 0 && max_jitter <= 1) ||
       !(swap_probability >= 0 && swap_probability <= 1)) {
     return fail("bone_length_noise, max_jitter and swap_probability must each be in [0, 1]");

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstring>
 #include <mutex>
-#include <numeric>
 #include <ostream>
 #include <random>
 #include <thread>
@@ -56,9 +55,7 @@ bool PoseRefinerConfig::isValid(std::string* why) const {
   if (samples < 0 || epochs < 1 || batch < 1 || batch > 65536) {
     return fail("samples must be >= 0, epochs >= 1 and batch in [1, 65536]");
   }
-  if (!(learning_rate > 0) || !(min_learning_rate >= 0) || log_every < 1) {
-    return fail("learning_rate must be > 0, min_learning_rate >= 0 and log_every >= 1");
-  }
+  if (!detail::scheduleIsValid(learning_rate, min_learning_rate, log_every)) return fail(detail::kScheduleRule);
   if (!(weight_decay >= 0 && weight_decay <= 1) || !(dropout >= 0 && dropout < 1)) {
     return fail("weight_decay must be in [0, 1] and dropout in [0, 1)");
   }
@@ -129,8 +126,19 @@ body::JointPositions refinedJoints(PoseRefiner& refiner, const InterpretResult& 
   RefinerInput in = refinerInput(answer);
   const torch::Tensor out = refiner->forward(torch::from_blob(in.features.data(), {1, kRefinerInputs})).contiguous();
   const auto o = out.accessor<float, 3>();
+  // The refined joints are in units of the true figure's 2D radius, which
+  // is not the fitted one's; scaled by least squares onto the fitted
+  // joints (the first features), so a target a few per cent larger than
+  // the bones does not have the solve bend limbs to fit it.
   body::JointPositions joints;
-  for (int j = 0; j < J; ++j) joints[j] = in.radius * Eigen::Vector3d(o[0][j][0], o[0][j][1], o[0][j][2]);
+  double along = 0, squared = 0;
+  for (int j = 0; j < J; ++j) {
+    joints[j] = Eigen::Vector3d(o[0][j][0], o[0][j][1], o[0][j][2]);
+    const Eigen::Vector3d fitted(in.features[3 * j], in.features[3 * j + 1], in.features[3 * j + 2]);
+    along += joints[j].dot(fitted), squared += joints[j].squaredNorm();
+  }
+  const double scale = in.radius * (squared > 0 ? along / squared : 1.0);
+  for (Eigen::Vector3d& p : joints) p *= scale;
   return joints;
 }
 
@@ -143,8 +151,9 @@ PoseRefiner trainPoseRefiner(const PoseRefinerConfig& config, Interpreter& inter
   const auto start = std::chrono::steady_clock::now();
   auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
 
-  // The answers, once: each worker interprets every `threads`-th sketch. A
-  // sketch that draws nothing or that the interpreter refuses is left out.
+  // The answers, once: `threads` workers take the sketches in turn, each
+  // answer stored at its index. A sketch that draws nothing or that the
+  // interpreter refuses is left out.
   const int N = config.samples;
   std::vector<std::array<float, kRefinerInputs>> inputs(N);
   std::vector<std::array<float, kOutputs>> targets(N);

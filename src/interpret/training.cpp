@@ -838,7 +838,6 @@ TrainSummary train(const TrainConfig& config, bool resume, std::ostream& log) {
       data.raster = false;  // the interpreter draws its own
       refiner = trainPoseRefiner(config.pose_refiner, interpreter, data, std::uint64_t(1) << 41, config.threads, log);
     }
-    torch::set_num_threads(config.threads);
     const double refiner_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - refiner_start).count();
     summary.seconds += refiner_seconds;

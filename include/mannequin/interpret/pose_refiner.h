@@ -83,7 +83,8 @@ class PoseRefinerImpl : public torch::nn::Module {
 TORCH_MODULE(PoseRefiner);
 
 // Where the refiner puts each joint of an answer: camera frame, metres,
-// pelvis at the origin, at the fitted figure's scale.
+// pelvis at the origin, scaled by least squares onto the answer's fitted
+// joints (so at its skeleton's size).
 body::JointPositions refinedJoints(PoseRefiner& refiner, const InterpretResult& answer);
 
 // Interprets config.samples sketches of `data` (sample indices from
