@@ -1,6 +1,8 @@
 // Latency budget (docs/benchmarks.md): interpreting one sketch -- parse the
 // SVG, normalise, rasterise, run the networks, fit -- median under 25 ms on
-// this machine with the model loaded once.
+// this machine with the model loaded once. One torch thread (the server
+// runs two requests at once, one thread each) and two (one sketch using
+// both cores, as `mannequin infer` could).
 #include <benchmark/benchmark.h>
 
 #include "mannequin/interpret/interpreter.h"
@@ -11,7 +13,7 @@ namespace mannequin::interpret {
 namespace {
 
 void BM_InterpretSketch(benchmark::State& state) {
-  Interpreter interpreter(std::string(MANNEQUIN_SOURCE_DIR) + "/models/interpreter.pt", 1);
+  Interpreter interpreter(std::string(MANNEQUIN_SOURCE_DIR) + "/models/interpreter.pt", int(state.range(0)));
   synth::SynthOptions o;
   synth::SampleGenerator g(o);
   std::vector<std::string> svgs;
@@ -22,11 +24,19 @@ void BM_InterpretSketch(benchmark::State& state) {
     benchmark::DoNotOptimize(interpreter.interpret(sk));
   }
 }
-BENCHMARK(BM_InterpretSketch)->Unit(benchmark::kMillisecond)->MinTime(3.0)->ComputeStatistics("median", [](const std::vector<double>& v) {
-  std::vector<double> s = v;
-  std::sort(s.begin(), s.end());
-  return s[s.size() / 2];
-})->Repetitions(5);
+BENCHMARK(BM_InterpretSketch)
+    ->ArgName("threads")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(3.0)
+    ->ComputeStatistics("median",
+                        [](const std::vector<double>& v) {
+                          std::vector<double> s = v;
+                          std::sort(s.begin(), s.end());
+                          return s[s.size() / 2];
+                        })
+    ->Repetitions(5);
 
 }  // namespace
 }  // namespace mannequin::interpret

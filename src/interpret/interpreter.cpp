@@ -485,7 +485,7 @@ InterpretResult Interpreter::interpret(const sketch::Sketch& input, const Interp
   // with only a slight pull towards the answer.
   if (options.fit && options.pose_refiner && impl_->pose_refiner) {
     setInputCamera();
-    const body::JointPositions target = refinedJoints(impl_->pose_refiner, r);
+    const body::JointPositions target = refinedJoints(impl_->pose_refiner, r, options.mirror_average);
     kinematics::IkOptions refit = ik;
     refit.regularization = kRefinerPrior;
     kinematics::IkProblem problem;

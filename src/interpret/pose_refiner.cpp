@@ -15,6 +15,7 @@
 #include "training_loop.h"
 
 #include "mannequin/body/forward_kinematics.h"
+#include "mannequin/body/pose.h"
 #include "mannequin/core/error.h"
 
 namespace mannequin::interpret {
@@ -121,7 +122,33 @@ torch::Tensor PoseRefinerImpl::forward(const torch::Tensor& features) {
   return (fitted + mlp_->forward(features)).reshape({features.size(0), J, 3});
 }
 
-body::JointPositions refinedJoints(PoseRefiner& refiner, const InterpretResult& answer) {
+InterpretResult mirroredAnswer(const InterpretResult& a) {
+  InterpretResult m = a;
+  m.pose = body::mirrorPose(a.pose);
+  m.lifted = body::mirrorPose(a.lifted);
+  // Reflected about the camera's x = 0 column, where mirrorPose puts the
+  // mirrored mannequin (translation x -> -x), so the detections sit about
+  // it as the answer's do about its own.
+  const double column = a.offset.x();
+  for (int j = 0; j < J; ++j) {
+    const int k = body::mirroredJoint(j);
+    m.detected[j] = Eigen::Vector2d(2 * column - a.detected[k].x(), a.detected[k].y());
+    m.confidence[j] = a.confidence[k];
+    m.toward_viewer[j] = a.toward_viewer[k];
+  }
+  return m;
+}
+
+body::JointPositions refinedJoints(PoseRefiner& refiner, const InterpretResult& answer, bool mirror_average) {
+  if (mirror_average) {
+    body::JointPositions joints = refinedJoints(refiner, answer, false);
+    const body::JointPositions mirrored = refinedJoints(refiner, mirroredAnswer(answer), false);
+    for (int j = 0; j < J; ++j) {
+      const Eigen::Vector3d& q = mirrored[body::mirroredJoint(j)];
+      joints[j] = 0.5 * (joints[j] + Eigen::Vector3d(-q.x(), q.y(), q.z()));
+    }
+    return joints;
+  }
   torch::NoGradGuard no_grad;
   RefinerInput in = refinerInput(answer);
   const torch::Tensor out = refiner->forward(torch::from_blob(in.features.data(), {1, kRefinerInputs})).contiguous();

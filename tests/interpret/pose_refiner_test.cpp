@@ -71,6 +71,51 @@ TEST(PoseRefiner, AddsItsCorrectionToTheFittedJoints) {
   for (int j = 0; j < J; ++j) EXPECT_LT((refined[j] - fitted[j]).norm(), 1e-6) << body::jointName(j);
 }
 
+// The mirrored answer reads as the mirrored figure: every joint's x
+// negated and left and right swapped, in each of the refiner's inputs.
+TEST(RefinerInput, OfTheMirroredAnswerIsTheFigureMirrored) {
+  InterpretResult a = someAnswer(250, {120, 80});
+  a.pose.translation = Eigen::Vector3d(0.1, -0.05, 0.0);  // off the camera's axis
+  const RefinerInput in = refinerInput(a), mirrored = refinerInput(mirroredAnswer(a));
+  constexpr int kDetected = 3 * J, kConfidence = 5 * J, kTowardViewer = 6 * J, kLifted = 7 * J;
+  for (int j = 0; j < J; ++j) {
+    const int k = body::mirroredJoint(j);
+    for (const int block : {0, kLifted}) {
+      EXPECT_NEAR(mirrored.features[block + 3 * j], -in.features[block + 3 * k], 1e-5) << body::jointName(j);
+      EXPECT_NEAR(mirrored.features[block + 3 * j + 1], in.features[block + 3 * k + 1], 1e-5);
+      EXPECT_NEAR(mirrored.features[block + 3 * j + 2], in.features[block + 3 * k + 2], 1e-5);
+    }
+    EXPECT_NEAR(mirrored.features[kDetected + 2 * j], -in.features[kDetected + 2 * k], 1e-5) << body::jointName(j);
+    EXPECT_NEAR(mirrored.features[kDetected + 2 * j + 1], in.features[kDetected + 2 * k + 1], 1e-5);
+    EXPECT_EQ(mirrored.features[kConfidence + j], in.features[kConfidence + k]);
+    EXPECT_EQ(mirrored.features[kTowardViewer + j], in.features[kTowardViewer + k]);
+  }
+}
+
+// Averaged with its reading of the mirrored answer, a refiner that corrects
+// nothing still answers the fit; one that does answers between its two readings.
+TEST(PoseRefiner, MirrorAverageMeansItsTwoReadings) {
+  PoseRefiner refiner(16);
+  torch::NoGradGuard no_grad;
+  for (auto& p : refiner->parameters()) p.zero_();
+  const InterpretResult a = someAnswer(300, {100, 100});
+  const body::JointPositions fitted = body::forwardKinematics(body::Skeleton::fromShape(a.shape), a.pose).position;
+  const body::JointPositions quiet = refinedJoints(refiner, a, true);
+  for (int j = 0; j < J; ++j) EXPECT_LT((quiet[j] - fitted[j]).norm(), 1e-6) << body::jointName(j);
+  torch::manual_seed(5);
+  PoseRefiner busy(16);
+  const body::JointPositions once = refinedJoints(busy, a), averaged = refinedJoints(busy, a, true);
+  const body::JointPositions mirrored = refinedJoints(busy, mirroredAnswer(a));
+  double apart = 0;
+  for (int j = 0; j < J; ++j) {
+    const Eigen::Vector3d& q = mirrored[body::mirroredJoint(j)];
+    const Eigen::Vector3d back(-q.x(), q.y(), q.z());
+    EXPECT_LT((averaged[j] - 0.5 * (once[j] + back)).norm(), 1e-6) << body::jointName(j);
+    apart += (once[j] - back).norm();
+  }
+  EXPECT_GT(apart, 1e-3) << "an untrained refiner reads the mirror image otherwise";
+}
+
 TEST(PoseRefinerConfig, RoundTripsAndNamesWhatIsWrong) {
   PoseRefinerConfig c;
   EXPECT_FALSE(c.enabled()) << "off unless asked for";

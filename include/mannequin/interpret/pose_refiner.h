@@ -82,10 +82,19 @@ class PoseRefinerImpl : public torch::nn::Module {
 };
 TORCH_MODULE(PoseRefiner);
 
+// The answer as the sketch's mirror image would have it (x -> -x in the
+// camera frame, left and right swapped): its poses mirrored, its
+// detections, confidences and depth signs taken from the mirror joints.
+// The refiner saw mirrored figures in training, so this is an answer it knows.
+InterpretResult mirroredAnswer(const InterpretResult& answer);
+
 // Where the refiner puts each joint of an answer: camera frame, metres,
 // pelvis at the origin, scaled by least squares onto the answer's fitted
-// joints (so at its skeleton's size).
-body::JointPositions refinedJoints(PoseRefiner& refiner, const InterpretResult& answer);
+// joints (so at its skeleton's size). With mirror_average, the mean of its
+// reading of the answer and, mirrored back, of mirroredAnswer(answer): a
+// second opinion whose errors are not the first one's, as the network's
+// mirror average is.
+body::JointPositions refinedJoints(PoseRefiner& refiner, const InterpretResult& answer, bool mirror_average = false);
 
 // Interprets config.samples sketches of `data` (sample indices from
 // `first_index`, so they can be kept apart from the network's) with the
