@@ -84,8 +84,10 @@ TORCH_MODULE(PoseRefiner);
 
 // The answer as the sketch's mirror image would have it (x -> -x in the
 // camera frame, left and right swapped): its poses mirrored, its
-// detections, confidences and depth signs taken from the mirror joints.
-// The refiner saw mirrored figures in training, so this is an answer it knows.
+// detections, confidences and depth signs taken from the mirror joints;
+// the rest (stroke parts, alternatives, timings) as they are, being what
+// the refiner does not read. The refiner saw mirrored figures in
+// training, so this is an answer it knows.
 InterpretResult mirroredAnswer(const InterpretResult& answer);
 
 // Where the refiner puts each joint of an answer: camera frame, metres,
