@@ -406,7 +406,8 @@ InterpretResult Interpreter::interpret(const sketch::Sketch& input, const Interp
     const body::JointTransforms fk = body::forwardKinematics(skeleton, r.pose);
     body::JointArray<Eigen::Vector2d> fitted_image;  // raster pixels
     for (int j = 0; j < body::kJointCount; ++j) fitted_image[j] = camera.project(fk.position[j]);
-    const body::JointArray<double> depth = liftDepth(impl_->joint_lifter, normaliseImageJoints(fitted_image));
+    const body::JointArray<double> depth =
+        liftDepth(impl_->joint_lifter, normaliseImageJoints(fitted_image), options.mirror_average);
     kinematics::IkProblem problem;
     problem.reference = r.pose;
     problem.goals = imageGoals();

@@ -210,18 +210,27 @@ JointLifter trainJointLifter(const JointLifterConfig& config, const synth::Synth
   return lifter;
 }
 
-body::JointArray<double> liftDepth(JointLifter& lifter, const NormalisedJoints& joints) {
+body::JointArray<double> liftDepth(JointLifter& lifter, const NormalisedJoints& joints, bool mirror_average) {
   torch::NoGradGuard no_grad;
-  torch::Tensor x = torch::empty({1, J, 2});
+  const int readings = mirror_average ? 2 : 1;
+  torch::Tensor x = torch::empty({readings, J, 2});
   auto a = x.accessor<float, 3>();
   for (int j = 0; j < J; ++j) {
     a[0][j][0] = float(joints.xy[j].x());
     a[0][j][1] = float(joints.xy[j].y());
+    if (readings > 1) {  // joint j of the mirrored figure is the figure's mirroredJoint(j), x negated
+      const int k = body::mirroredJoint(j);
+      a[1][j][0] = float(-joints.xy[k].x());
+      a[1][j][1] = float(joints.xy[k].y());
+    }
   }
   const torch::Tensor z = lifter->forward(x).contiguous();
   const auto d = z.accessor<float, 2>();
   body::JointArray<double> depth;
-  for (int j = 0; j < J; ++j) depth[j] = j == body::kPelvis ? 0.0 : d[0][j] * joints.radius;
+  for (int j = 0; j < J; ++j) {
+    const double lifted = readings > 1 ? (d[0][j] + d[1][body::mirroredJoint(j)]) / 2 : d[0][j];
+    depth[j] = j == body::kPelvis ? 0.0 : lifted * joints.radius;
+  }
   return depth;
 }
 

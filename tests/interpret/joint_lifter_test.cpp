@@ -54,6 +54,30 @@ TEST(NormaliseImageJoints, TheSameFigureAtAnySizeAndPlaceReadsTheSame) {
   for (int j = 0; j < J; ++j) EXPECT_EQ(d.xy[j].norm(), 0.0);
 }
 
+TEST(LiftDepth, MirrorAverageMeansTheFigureAndItsMirrorImage) {
+  torch::manual_seed(3);
+  JointLifter lifter(32, 2);  // untrained: it reads a figure and its mirror image differently
+  const body::JointArray<Eigen::Vector2d> image = someImageJoints();
+  body::JointArray<Eigen::Vector2d> mirrored;  // x negated, left and right swapped
+  for (int j = 0; j < J; ++j) {
+    const Eigen::Vector2d& p = image[body::mirroredJoint(j)];
+    mirrored[j] = Eigen::Vector2d(-p.x(), p.y());
+  }
+  const NormalisedJoints figure = normaliseImageJoints(image), reflection = normaliseImageJoints(mirrored);
+  const body::JointArray<double> once = liftDepth(lifter, figure), other = liftDepth(lifter, reflection);
+  const body::JointArray<double> averaged = liftDepth(lifter, figure, true);
+  const body::JointArray<double> averaged_reflection = liftDepth(lifter, reflection, true);
+  double apart = 0;
+  for (int j = 0; j < J; ++j) {
+    const double back = other[body::mirroredJoint(j)];  // a mirror keeps each joint's depth
+    EXPECT_NEAR(averaged[j], (once[j] + back) / 2, 1e-5 * figure.radius) << body::jointName(j);
+    // So the mirrored figure reads as the figure's depths, mirrored.
+    EXPECT_NEAR(averaged_reflection[body::mirroredJoint(j)], averaged[j], 1e-5 * figure.radius) << body::jointName(j);
+    apart += std::abs(once[j] - back);
+  }
+  EXPECT_GT(apart, 1e-3 * figure.radius) << "the test needs a lifter that is not symmetric already";
+}
+
 TEST(JointLifterConfig, RoundTripsAndNamesWhatIsWrong) {
   JointLifterConfig c;
   c.hidden = 96;

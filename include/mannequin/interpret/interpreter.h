@@ -60,8 +60,9 @@ struct InterpretOptions {
   // the first), so a mirrored drawing reads as the mirrored figure. A joint
   // is averaged only where both readings put it within mirror_agreement_px
   // pixels of the network's raster (S = 128); elsewhere they found
-  // different strokes and the more confident reading stands. The pose
-  // refiner likewise reads the answer and the answer mirrored.
+  // different strokes and the more confident reading stands. The joint
+  // lifter and the pose refiner likewise read the fitted figure and the
+  // answer mirrored, so the whole reading treats left and right alike.
   bool mirror_average = true;
   double mirror_agreement_px = 8.0;
   // The 2D joints the fit aims at: the soft-argmax over the heatmap cells

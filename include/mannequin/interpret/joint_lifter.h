@@ -97,7 +97,10 @@ JointLifter trainJointLifter(const JointLifterConfig& config, const synth::Synth
                              std::ostream& log);
 
 // Each joint's depth for one figure, in the input's units: the lifter's
-// output times joints.radius (pelvis 0).
-body::JointArray<double> liftDepth(JointLifter& lifter, const NormalisedJoints& joints);
+// output times joints.radius (pelvis 0). With mirror_average the lifter
+// also reads the figure mirrored (x negated, left and right swapped), whose
+// depths are the figure's own, and the two readings are averaged, as the
+// interpreter's network and pose refiner read a sketch and its mirror image.
+body::JointArray<double> liftDepth(JointLifter& lifter, const NormalisedJoints& joints, bool mirror_average = false);
 
 }  // namespace mannequin::interpret
