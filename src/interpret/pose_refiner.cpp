@@ -140,32 +140,42 @@ InterpretResult mirroredAnswer(const InterpretResult& a) {
 }
 
 body::JointPositions refinedJoints(PoseRefiner& refiner, const InterpretResult& answer, bool mirror_average) {
-  if (mirror_average) {
-    body::JointPositions joints = refinedJoints(refiner, answer, false);
-    const body::JointPositions mirrored = refinedJoints(refiner, mirroredAnswer(answer), false);
-    for (int j = 0; j < J; ++j) {
-      const Eigen::Vector3d& q = mirrored[body::mirroredJoint(j)];
-      joints[j] = 0.5 * (joints[j] + Eigen::Vector3d(-q.x(), q.y(), q.z()));
-    }
-    return joints;
+  // One row per reading, in one pass: the answer, and with mirror_average
+  // the answer mirrored.
+  std::vector<RefinerInput> in = {refinerInput(answer)};
+  if (mirror_average) in.push_back(refinerInput(mirroredAnswer(answer)));
+  const int64_t readings = int64_t(in.size());
+  torch::Tensor features = torch::empty({readings, kRefinerInputs});
+  for (int64_t r = 0; r < readings; ++r) {
+    std::copy(in[r].features.begin(), in[r].features.end(), features[r].data_ptr<float>());
   }
   torch::NoGradGuard no_grad;
-  RefinerInput in = refinerInput(answer);
-  const torch::Tensor out = refiner->forward(torch::from_blob(in.features.data(), {1, kRefinerInputs})).contiguous();
+  const torch::Tensor out = refiner->forward(features).contiguous();
   const auto o = out.accessor<float, 3>();
   // The refined joints are in units of the true figure's 2D radius, which
   // is not the fitted one's; scaled by least squares onto the fitted
   // joints (the first features), so a target a few per cent larger than
   // the bones does not have the solve bend limbs to fit it.
-  body::JointPositions joints;
-  double along = 0, squared = 0;
-  for (int j = 0; j < J; ++j) {
-    joints[j] = Eigen::Vector3d(o[0][j][0], o[0][j][1], o[0][j][2]);
-    const Eigen::Vector3d fitted(in.features[3 * j], in.features[3 * j + 1], in.features[3 * j + 2]);
-    along += joints[j].dot(fitted), squared += joints[j].squaredNorm();
+  auto reading = [&](int64_t r) {
+    body::JointPositions joints;
+    double along = 0, squared = 0;
+    for (int j = 0; j < J; ++j) {
+      joints[j] = Eigen::Vector3d(o[r][j][0], o[r][j][1], o[r][j][2]);
+      const Eigen::Vector3d fitted(in[r].features[3 * j], in[r].features[3 * j + 1], in[r].features[3 * j + 2]);
+      along += joints[j].dot(fitted), squared += joints[j].squaredNorm();
+    }
+    const double scale = in[r].radius * (squared > 0 ? along / squared : 1.0);
+    for (Eigen::Vector3d& p : joints) p *= scale;
+    return joints;
+  };
+  body::JointPositions joints = reading(0);
+  if (readings > 1) {  // the mirrored reading, mirrored back
+    const body::JointPositions mirrored = reading(1);
+    for (int j = 0; j < J; ++j) {
+      const Eigen::Vector3d& q = mirrored[body::mirroredJoint(j)];
+      joints[j] = 0.5 * (joints[j] + Eigen::Vector3d(-q.x(), q.y(), q.z()));
+    }
   }
-  const double scale = in.radius * (squared > 0 ? along / squared : 1.0);
-  for (Eigen::Vector3d& p : joints) p *= scale;
   return joints;
 }
 
