@@ -1,5 +1,8 @@
 // mannequin eval [--model FILE] [--count N] [--seed S] [--input vector|scan] [--style held-out|training] [--json OUT]
+//                [--baseline EARLIER.json]
 #include <cstdio>
+#include <string>
+#include <vector>
 
 #include "command.h"
 #include "mannequin/body/skeleton.h"
@@ -21,6 +24,10 @@ class EvalCommand : public Command {
     sub->add_option("--count", count_, "Sketches in the split")->capture_default_str()->check(CLI::Range(1, 100000));
     sub->add_option("--seed", seed_, "Seed of the split")->capture_default_str();
     sub->add_option("--json", json_, "Also write the numbers to this JSON file");
+    sub->add_option("--baseline", baseline_,
+                    "An earlier --json record of the same split (another model or other options): also print "
+                    "this run's error minus that one's, sketch by sketch, with its standard error")
+        ->check(CLI::ExistingFile);
     sub->add_option("--sheet", sheet_, "Also draw test sketches next to their predicted and true mannequins (PNG)");
     sub->add_option("--sheet-count", sheet_count_, "Rows of the sheet")->capture_default_str()->check(CLI::Range(1, 200));
     sub->add_option("--prior-weight", options_.prior_weight, "Fitting: pull towards the lifted pose")
@@ -69,9 +76,12 @@ class EvalCommand : public Command {
     options_.mirror_average = !no_mirror_;
     options_.pose_refiner = !no_refiner_;
     const synth::SynthOptions split = splitOptions();
-    const interpret::EvalResult e = interpret::evaluateModel(
-        model_, split, count_, options_,
-        input_ == "scan" ? interpret::EvalInput::kScan : interpret::EvalInput::kVector);
+    const interpret::EvalInput input = input_ == "scan" ? interpret::EvalInput::kScan : interpret::EvalInput::kVector;
+    const nlohmann::json split_record = interpret::describeSplit(split, input);
+    // The baseline is checked before the minutes of evaluating, not after.
+    std::vector<interpret::SketchError> baseline;
+    if (!baseline_.empty()) baseline = readBaseline(split_record);
+    const interpret::EvalResult e = interpret::evaluateModel(model_, split, count_, options_, input);
     std::printf("%s style split: %d sketches (seed %llu, %s input)", style_.c_str(), e.count,
                 static_cast<unsigned long long>(seed_), input_.c_str());
     if (e.unreadable > 0) std::printf(", %d refused as unreadable", e.unreadable);
@@ -102,7 +112,14 @@ class EvalCommand : public Command {
                   e.limb_joint_errors[k]);
     }
     std::printf("\n");
-    if (!json_.empty()) exporter::writeTextFile(json_, e.toJson().dump(2) + "\n");
+    nlohmann::json record = e.toJson();
+    record["split"] = split_record;
+    if (!baseline_.empty()) {
+      const interpret::PairedComparison paired = interpret::comparePaired(baseline, e.sketches);
+      printPaired(paired);
+      record["paired_against"] = {{"baseline", baseline_}, {"difference", paired.toJson()}};
+    }
+    if (!json_.empty()) exporter::writeTextFile(json_, record.dump(2) + "\n");
     if (!sheet_.empty()) {
       interpret::writeEvalSheet(sheet_, model_, split, sheet_count_);
       std::printf("wrote %s\n", sheet_.c_str());
@@ -111,6 +128,44 @@ class EvalCommand : public Command {
   }
 
  private:
+  // The baseline's sketch records, once its split is known to be this run's.
+  std::vector<interpret::SketchError> readBaseline(const nlohmann::json& split_record) const {
+    const nlohmann::json earlier = exporter::readJsonFile(baseline_);
+    if (!earlier.is_object() || !earlier.contains("split")) {
+      throw InputError(baseline_ + " records no split (it is not an `eval --json` record, or one written before "
+                       "records said their split): evaluate the baseline again with --json");
+    }
+    if (earlier["split"] != split_record) {
+      std::string differing;
+      for (const auto& [key, value] : split_record.items()) {
+        if (!earlier["split"].contains(key) || earlier["split"][key] != value) differing += " " + key;
+      }
+      throw InputError(baseline_ + " is of another split (differs in:" + (differing.empty() ? " its keys" : differing) +
+                       "): give the same --seed, --style and --input, for a model trained in the same style");
+    }
+    try {
+      return interpret::sketchErrorsFromJson(earlier);
+    } catch (const InputError& error) {
+      throw InputError(baseline_ + ": " + error.what());
+    }
+  }
+
+  void printPaired(const interpret::PairedComparison& paired) const {
+    auto line = [](const char* what, const interpret::PairedDifference& d, double scale, const char* unit) {
+      std::printf("%s %+.2f %s (SE %.2f), lower on %.0f%% of %d sketches\n", what, scale * d.mean, unit,
+                  scale * d.standard_error, 100 * d.better_share, d.count);
+    };
+    std::printf("\nagainst %s, sketch by sketch (this run minus that one; negative: this run is better):\n",
+                baseline_.c_str());
+    line("PA-MPJPE 12 limbs:", paired.pa_mpjpe_limbs, 1000, "mm");
+    line("Joint2D:          ", paired.joint2d_px, 1, "px");
+    std::printf("\n| view | sketches | PA-MPJPE 12 limbs (mm) | SE (mm) | lower on |\n|---|---|---|---|---|\n");
+    for (const auto& [view, d] : paired.by_view) {
+      std::printf("| %s | %d | %+.2f | %.2f | %.0f%% |\n", view.c_str(), d.count, 1000 * d.mean,
+                  1000 * d.standard_error, 100 * d.better_share);
+    }
+  }
+
   synth::SynthOptions splitOptions() const {
     if (style_ == "held-out") return interpret::heldOutStyle(seed_);
     nlohmann::json metadata;
@@ -122,7 +177,7 @@ class EvalCommand : public Command {
   }
 
   std::string style_ = "held-out";
-  std::string model_ = MANNEQUIN_DEFAULT_MODEL, json_, sheet_, input_ = "vector";
+  std::string model_ = MANNEQUIN_DEFAULT_MODEL, json_, sheet_, baseline_, input_ = "vector";
   int sheet_count_ = 8;
   interpret::InterpretOptions options_;
   bool no_fit_ = false, no_mirror_ = false, no_refiner_ = false;

@@ -1,6 +1,8 @@
 #include "mannequin/interpret/evaluation.h"
 
 #include <algorithm>
+#include <cmath>
+#include <map>
 
 #include <cairo.h>
 
@@ -122,7 +124,98 @@ sketch::Sketch traceThroughScan(const sketch::Sketch& drawn, sketch::SimilarityT
   return sketch::traceInk(sketch::rasterizeSketch(drawn, scan, to_scan), {}, "scan");
 }
 
+// Mean, standard error and share below zero of per-sketch differences.
+PairedDifference summarise(const std::vector<double>& differences) {
+  PairedDifference d;
+  d.count = int(differences.size());
+  if (d.count == 0) return d;
+  for (double x : differences) {
+    d.mean += x;
+    d.better_share += x < 0;
+  }
+  d.mean /= d.count;
+  d.better_share /= d.count;
+  if (d.count > 1) {
+    double squares = 0;
+    for (double x : differences) squares += (x - d.mean) * (x - d.mean);
+    d.standard_error = std::sqrt(squares / (d.count - 1) / d.count);
+  }
+  return d;
+}
+
+nlohmann::json differenceJson(const PairedDifference& d) {
+  return {{"count", d.count}, {"mean", d.mean}, {"standard_error", d.standard_error}, {"better_share", d.better_share}};
+}
+
 }  // namespace
+
+nlohmann::json describeSplit(const synth::SynthOptions& split, EvalInput input) {
+  return {{"seed", split.seed},
+          {"input", input == EvalInput::kScan ? "scan" : "vector"},
+          {"augment", split.augment.toJson()},
+          {"hidden_lines_probability", split.hidden_lines_probability},
+          {"two_piece_torso", split.primitives.two_piece_torso},
+          {"camera_front_share", split.cameras.front_share},
+          {"camera_three_quarter_share", split.cameras.three_quarter_share},
+          {"camera_three_quarter_sigma_deg", split.cameras.three_quarter_sigma_deg},
+          {"shape_sigma", split.poses.shape_sigma},
+          {"canvas", split.canvas}};
+}
+
+nlohmann::json PairedComparison::toJson() const {
+  nlohmann::json views = nlohmann::json::object();
+  for (const auto& [view, d] : by_view) views[view] = differenceJson(d);
+  return {{"pa_mpjpe_limbs_m", differenceJson(pa_mpjpe_limbs)},
+          {"joint2d_px", differenceJson(joint2d_px)},
+          {"by_view_pa_mpjpe_limbs_m", views}};
+}
+
+PairedComparison comparePaired(const std::vector<SketchError>& baseline, const std::vector<SketchError>& other) {
+  std::map<int, const SketchError*> base_by_index;
+  for (const SketchError& k : baseline) base_by_index[k.index] = &k;
+  std::vector<double> limbs, px;
+  std::vector<std::vector<double>> limbs_by_view(kViewGroupCount);
+  for (const SketchError& k : other) {
+    const auto found = base_by_index.find(k.index);
+    if (found == base_by_index.end()) continue;
+    const SketchError& b = *found->second;
+    limbs.push_back(k.pa_mpjpe_limbs - b.pa_mpjpe_limbs);
+    px.push_back(k.joint2d_px - b.joint2d_px);
+    if (k.view >= 0 && k.view < kViewGroupCount) limbs_by_view[k.view].push_back(limbs.back());
+  }
+  if (limbs.empty()) throw InputError("the two evaluations share no sketch: compare runs of the same split");
+  PairedComparison c;
+  c.pa_mpjpe_limbs = summarise(limbs);
+  c.joint2d_px = summarise(px);
+  for (int g = 0; g < kViewGroupCount; ++g) {
+    if (!limbs_by_view[g].empty()) c.by_view.emplace_back(kViewGroups[g], summarise(limbs_by_view[g]));
+  }
+  return c;
+}
+
+std::vector<SketchError> sketchErrorsFromJson(const nlohmann::json& eval_json) {
+  if (!eval_json.is_object() || !eval_json.contains("sketches") || !eval_json["sketches"].is_array()) {
+    throw InputError("not an evaluation record: it has no \"sketches\" list (write one with `mannequin eval --json`)");
+  }
+  std::vector<SketchError> sketches;
+  for (const nlohmann::json& row : eval_json["sketches"]) {
+    SketchError k;
+    try {
+      k.index = row.at("index").get<int>();
+      k.pa_mpjpe_limbs = row.at("pa_mpjpe_limbs_m").get<double>();
+      k.joint2d_px = row.at("joint2d_px").get<double>();
+      const std::string view = row.at("view").get<std::string>();
+      const auto* group = std::find(std::begin(kViewGroups), std::end(kViewGroups), view);
+      if (group == std::end(kViewGroups)) throw InputError("unknown view \"" + view + "\"");
+      k.view = int(group - std::begin(kViewGroups));
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError("an evaluation record's sketch " + std::to_string(sketches.size()) +
+                       " lacks index, view, pa_mpjpe_limbs_m or joint2d_px: " + e.what());
+    }
+    sketches.push_back(k);
+  }
+  return sketches;
+}
 
 EvalResult evaluateModel(const std::string& model_path, const synth::SynthOptions& split, int count,
                          const InterpretOptions& options, EvalInput input) {

@@ -58,6 +58,25 @@ if "$bin" eval --count 2 --alternatives 9 >"$tmp/x" 2>&1; then fail "eval --alte
 grep -q "alternatives" "$tmp/x" || fail "eval --alternatives 9: error does not name the option: $(cat "$tmp/x")"
 if "$bin" eval --count 2 --prior-weight=-1 >"$tmp/x" 2>&1; then fail "eval --prior-weight=-1 accepted"; fi
 grep -q "prior-weight" "$tmp/x" || fail "eval --prior-weight=-1: error does not name the option: $(cat "$tmp/x")"
+# Paired comparison against an earlier record of the same split: the same
+# model reads every sketch alike, so it differs from itself by nothing.
+"$bin" eval --count 3 --json "$tmp/base.json" >"$tmp/x" 2>&1 || fail "eval --json: $(cat "$tmp/x")"
+grep -q '"split"' "$tmp/base.json" || fail "eval --json records no split"
+"$bin" eval --count 3 --baseline "$tmp/base.json" --json "$tmp/again.json" >"$tmp/x" 2>&1 ||
+  fail "eval --baseline: $(cat "$tmp/x")"
+grep -q "PA-MPJPE 12 limbs: +0.00 mm (SE 0.00), lower on 0% of 3 sketches" "$tmp/x" ||
+  fail "eval --baseline against itself: $(grep -A3 against "$tmp/x")"
+grep -q '"paired_against"' "$tmp/again.json" || fail "eval --baseline --json records no paired difference"
+"$bin" eval --count 3 --no-pose-refiner --baseline "$tmp/base.json" >"$tmp/x" 2>&1 ||
+  fail "eval --no-pose-refiner --baseline: $(cat "$tmp/x")"
+grep -q "PA-MPJPE 12 limbs: [+-][0-9.]* mm (SE [0-9.]*), lower on [0-9]*% of 3 sketches" "$tmp/x" ||
+  fail "eval --baseline printed no difference: $(cat "$tmp/x")"
+if grep -q "PA-MPJPE 12 limbs: +0.00 mm (SE 0.00)" "$tmp/x"; then fail "the refiner changed nothing on 3 sketches"; fi
+if "$bin" eval --count 3 --seed 5 --baseline "$tmp/base.json" >"$tmp/x" 2>&1; then
+  fail "eval --baseline of another split accepted"
+fi
+grep -q "another split.*seed" "$tmp/x" || fail "eval --baseline of another split: error does not say why: $(cat "$tmp/x")"
+if grep -q "| Chamfer" "$tmp/x"; then fail "eval --baseline of another split evaluated before refusing"; fi
 
 cat > "$tmp/tiny.json" <<JSON
 {"name": "tiny", "steps": 2, "batch": 2, "warmup_steps": 1, "checkpoint_every": 1, "log_every": 1, "threads": 1,

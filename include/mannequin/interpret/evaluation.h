@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -78,6 +79,39 @@ enum class EvalInput {
   // `mannequin infer` reads a PNG.
   kScan,
 };
+
+// Two models compared on the same sketches (two `eval --json` records of one
+// split): per sketch, the other run's error minus the baseline's, over the
+// sketch indices both read. Pairing removes most of the sketches' own
+// spread, so a difference of a millimetre shows on 500 sketches where the
+// two means alone could not tell it.
+struct PairedDifference {
+  int count = 0;              // sketches both runs read
+  double mean = 0;            // other minus baseline; negative: the other run is better
+  double standard_error = 0;  // of the mean (0 with fewer than two sketches)
+  double better_share = 0;    // share of the sketches where the other run's error is lower
+};
+
+struct PairedComparison {
+  PairedDifference pa_mpjpe_limbs;  // metres
+  PairedDifference joint2d_px;      // pixels of a 512-pixel canvas
+  // PA-MPJPE of the limbs per view group (ViewGroupError::view), the groups
+  // holding sketches both read, in by_view order.
+  std::vector<std::pair<std::string, PairedDifference>> by_view;
+  nlohmann::json toJson() const;
+};
+
+// What makes two evaluations' sketch i the same sketch: the split's seed and
+// the options that shape its samples, and how they reach the interpreter.
+// `eval --json` records it, and pairs two records only when theirs match.
+nlohmann::json describeSplit(const synth::SynthOptions& split, EvalInput input);
+
+// Throws InputError when the runs share no sketch index.
+PairedComparison comparePaired(const std::vector<SketchError>& baseline, const std::vector<SketchError>& other);
+
+// The per-sketch records ("sketches") of an EvalResult::toJson; throws
+// InputError naming what is missing when `eval_json` is not such a record.
+std::vector<SketchError> sketchErrorsFromJson(const nlohmann::json& eval_json);
 
 // Interprets `count` sketches of the split; 2D errors are in pixels of a
 // 512-pixel canvas.
