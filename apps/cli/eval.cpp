@@ -136,11 +136,11 @@ class EvalCommand : public Command {
                        "records said their split): evaluate the baseline again with --json");
     }
     if (earlier["split"] != split_record) {
-      std::string differing;
-      for (const auto& [key, value] : split_record.items()) {
-        if (!earlier["split"].contains(key) || earlier["split"][key] != value) differing += " " + key;
+      std::string differing;  // the JSON pointers of what differs, as the library's patch names them
+      for (const nlohmann::json& change : nlohmann::json::diff(earlier["split"], split_record)) {
+        differing += " " + change.value("path", std::string());
       }
-      throw InputError(baseline_ + " is of another split (differs in:" + (differing.empty() ? " its keys" : differing) +
+      throw InputError(baseline_ + " is of another split (differs in:" + differing +
                        "): give the same --seed, --style and --input, for a model trained in the same style");
     }
     try {
