@@ -68,6 +68,14 @@ class EvalCommand : public Command {
                     "new samples (how much of the error is the style gap)")
         ->capture_default_str()
         ->check(CLI::IsMember({"held-out", "training"}));
+    sub->add_option("--key-pose-set", key_pose_set_,
+                    "Key poses the split's poses come from: core (the first 78, the default) or all (core and "
+                    "extended)")
+        ->check(CLI::IsMember({"core", "all"}));
+    sub->add_option("--key-poses", key_poses_,
+                    "Draw the split's key and blended poses from these presets only, e.g. the held_out_poses of a "
+                    "training config (how a model reads poses it never trained on)")
+        ->delimiter(',');
     return sub;
   }
 
@@ -167,16 +175,28 @@ class EvalCommand : public Command {
   }
 
   synth::SynthOptions splitOptions() const {
-    if (style_ == "held-out") return interpret::heldOutStyle(seed_);
-    nlohmann::json metadata;
-    interpret::loadModel(model_, &metadata);
-    if (!metadata.contains("train_config")) throw InputError(model_ + " does not record its training config");
-    synth::SynthOptions o = interpret::trainingSynthOptions(interpret::TrainConfig::fromJson(metadata["train_config"]), seed_);
-    o.raster = false;  // the interpreter draws its own raster; the training targets are not needed
+    synth::SynthOptions o;
+    if (style_ == "held-out") {
+      o = interpret::heldOutStyle(seed_);
+    } else {
+      nlohmann::json metadata;
+      interpret::loadModel(model_, &metadata);
+      if (!metadata.contains("train_config")) throw InputError(model_ + " does not record its training config");
+      o = interpret::trainingSynthOptions(interpret::TrainConfig::fromJson(metadata["train_config"]), seed_);
+      o.raster = false;  // the interpreter draws its own raster; the training targets are not needed
+    }
+    if (!key_pose_set_.empty()) o.poses.key_pose_set = key_pose_set_;
+    if (!key_poses_.empty()) {
+      o.poses.key_poses = key_poses_;
+      o.poses.held_out_poses.clear();  // the named poses are the test
+    }
+    std::string why;
+    if (!o.poses.isValid(&why)) throw InputError(why);
     return o;
   }
 
-  std::string style_ = "held-out";
+  std::string style_ = "held-out", key_pose_set_;
+  std::vector<std::string> key_poses_;
   std::string model_ = MANNEQUIN_DEFAULT_MODEL, json_, sheet_, baseline_, input_ = "vector";
   int sheet_count_ = 8;
   interpret::InterpretOptions options_;

@@ -1,4 +1,4 @@
-// mannequin pose --preset NAME [--mirror] [--shape FILE] --export FILE(.glb|.bvh|.json|.png)
+// mannequin pose (--preset NAME | --file FILE) [--mirror] [--shape FILE] --export FILE(.glb|.bvh|.json|.png)
 #include <cstdio>
 
 #include "command.h"
@@ -6,6 +6,7 @@
 #include "mannequin/export/pose_json.h"
 #include "mannequin/export/preview.h"
 #include "mannequin/poses/pose_library.h"
+#include "mannequin/synth/pose_sampler.h"
 #if __has_include("mannequin/export/glb.h")
 #include "mannequin/export/bvh.h"
 #include "mannequin/export/glb.h"
@@ -19,12 +20,37 @@ bool endsWith(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
+// A pose being authored must hold within the joint limits, mirrored too (the
+// library's tests ask the same); touching parts are only a warning because
+// the pose sampler rejects them anyway.
+void checkAuthoredPose(const poses::KeyPose& key, const body::BodyShape& shape) {
+  std::vector<std::string> violations = body::limitViolations(key.pose);
+  for (const std::string& v : body::limitViolations(body::mirrorPose(key.pose))) violations.push_back(v + " (mirrored)");
+  if (!violations.empty()) {
+    std::string list;
+    for (size_t i = 0; i < violations.size() && i < 5; ++i) list += "\n  " + violations[i];
+    throw InputError(key.name + " is outside the joint limits (ranges: docs/joints.md):" + list);
+  }
+  const body::Pose placed = poses::placeKeyPose(key, shape);
+  const auto posed = body::posePrimitives(body::buildPrimitiveBody(shape),
+                                          body::forwardKinematics(body::Skeleton::fromShape(shape), placed));
+  if (synth::primitivesInterpenetrate(posed)) {
+    std::fprintf(stderr, "warning: %s: two body parts overlap deeply; the pose sampler will skip it\n",
+                 key.name.c_str());
+  }
+}
+
 class PoseCommand : public Command {
  public:
   CLI::App* add(CLI::App& parent) override {
     CLI::App* sub = parent.add_subcommand(
         "pose", "Pose the mannequin from a preset and export it (GLB, BVH, pose JSON or PNG)");
-    sub->add_option("--preset", preset_, "Key pose name (see `mannequin presets`)")->required();
+    CLI::Option* preset = sub->add_option("--preset", preset_, "Key pose name (see `mannequin presets`)");
+    CLI::Option* file = sub->add_option("--file", key_pose_file_,
+                                        "Key pose JSON file instead of a preset, e.g. one being authored "
+                                        "(format: docs/formats.md, angle names: docs/joints.md)");
+    preset->excludes(file);
+    file->excludes(preset);
     sub->add_flag("--mirror", mirror_, "Swap left and right");
     sub->add_option("--shape", shape_file_,
                     "Body shape JSON file, holding e.g. {\"stature\": 1.8, \"girth\": 1.1} (docs/formats.md)");
@@ -37,6 +63,9 @@ class PoseCommand : public Command {
           endsWith(out_, ".png"))) {
       throw InputError("--export " + out_ + ": the file name must end in .glb, .bvh, .json or .png");
     }
+    if (preset_.empty() == key_pose_file_.empty()) {
+      throw InputError("one of --preset NAME (see `mannequin presets`) or --file KEY_POSE.json is required");
+    }
     body::BodyShape shape;
     if (!shape_file_.empty()) {
       const nlohmann::json j = exporter::readJsonFile(shape_file_);
@@ -46,7 +75,9 @@ class PoseCommand : public Command {
         throw InputError(shape_file_ + ": " + e.what());
       }
     }
-    const poses::KeyPose& key = poses::builtinPose(preset_);
+    const poses::KeyPose key =
+        key_pose_file_.empty() ? poses::builtinPose(preset_) : poses::readKeyPoseFile(key_pose_file_);
+    if (!key_pose_file_.empty()) checkAuthoredPose(key, shape);
     body::Pose pose = poses::placeKeyPose(key, shape);
     if (mirror_) pose = body::mirrorPose(pose);
     if (endsWith(out_, ".json")) {
@@ -75,7 +106,7 @@ class PoseCommand : public Command {
   }
 
  private:
-  std::string preset_, shape_file_, out_;
+  std::string preset_, key_pose_file_, shape_file_, out_;
   bool mirror_ = false;
 };
 

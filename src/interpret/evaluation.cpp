@@ -150,7 +150,7 @@ nlohmann::json differenceJson(const PairedDifference& d) {
 }  // namespace
 
 nlohmann::json describeSplit(const synth::SynthOptions& split, EvalInput input) {
-  return {{"seed", split.seed},
+  nlohmann::json record = {{"seed", split.seed},
           {"input", input == EvalInput::kScan ? "scan" : "vector"},
           {"augment", split.augment.toJson()},
           {"hidden_lines_probability", split.hidden_lines_probability},
@@ -160,6 +160,11 @@ nlohmann::json describeSplit(const synth::SynthOptions& split, EvalInput input) 
           {"camera_three_quarter_sigma_deg", split.cameras.three_quarter_sigma_deg},
           {"shape_sigma", split.poses.shape_sigma},
           {"canvas", split.canvas}};
+  // Only when not the defaults, so that records written before these options stay comparable.
+  if (split.poses.key_pose_set != "core") record["key_pose_set"] = split.poses.key_pose_set;
+  if (!split.poses.key_poses.empty()) record["key_poses"] = split.poses.key_poses;
+  if (!split.poses.held_out_poses.empty()) record["held_out_poses"] = split.poses.held_out_poses;
+  return record;
 }
 
 nlohmann::json PairedComparison::toJson() const {

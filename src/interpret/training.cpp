@@ -57,6 +57,8 @@ synth::SynthOptions trainingSynthOptions(const TrainConfig& c, std::uint64_t see
   o.cameras.front_share = c.camera_front_share;
   o.cameras.three_quarter_share = c.camera_three_quarter_share;
   o.poses.shape_sigma = c.shape_sigma;
+  o.poses.key_pose_set = c.key_pose_set;
+  o.poses.held_out_poses = c.held_out_poses;
   o.raster = true;
   o.raster_options.size = c.network.raster_size;
   o.mask_size = c.network.maskSize();
@@ -414,6 +416,10 @@ bool TrainConfig::isValid(std::string* why) const {
   synth::PoseSamplerOptions poses;  // its own rule decides the range
   poses.shape_sigma = shape_sigma;
   if (!poses.isValid()) return fail("shape_sigma must be in [0, 0.1]");
+  poses.key_pose_set = key_pose_set;
+  poses.held_out_poses = held_out_poses;
+  std::string pose_problem;
+  if (!poses.isValid(&pose_problem)) return fail(pose_problem);
   if (run_dir.empty() || model_out.empty()) return fail("run_dir and model_out must be set");
   if (ema_every < 1 || std::any_of(ema_decays.begin(), ema_decays.end(), [](double d) { return !(d > 0 && d < 1); })) {
     return fail("ema_decays must each be in (0, 1) and ema_every >= 1");
@@ -444,6 +450,8 @@ void visitFields(Config& c, Visit&& visit) {
   visit("camera_front_share", c.camera_front_share);
   visit("camera_three_quarter_share", c.camera_three_quarter_share);
   visit("shape_sigma", c.shape_sigma);
+  visit("key_pose_set", c.key_pose_set);
+  visit("held_out_poses", c.held_out_poses);
   visit("threads", c.threads);
   visit("checkpoint_every", c.checkpoint_every);
   visit("log_every", c.log_every);

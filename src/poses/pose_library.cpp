@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <fstream>
 #include <numbers>
 
 #include "mannequin/core/error.h"
@@ -123,8 +124,16 @@ KeyPose keyPoseFromJson(const json& j, std::string_view source) {
       k.pose.rotation[*joint] = body::fromAnatomical(*joint, readAngles(fields, *joint, where + ": " + name));
     }
   }
+  if (j.contains("set")) {
+    const json& set = j["set"];
+    if (!set.is_string() || std::none_of(std::begin(kKeyPoseSets), std::end(kKeyPoseSets),
+                                         [&](const char* s) { return set.get<std::string>() == s; })) {
+      throw InputError(where + ": \"set\" must be \"core\" or \"extended\"");
+    }
+    k.set = set.get<std::string>();
+  }
   for (const auto& item : j.items()) {
-    static const char* kKnown[] = {"name", "description", "tags", "root", "translation", "joints"};
+    static const char* kKnown[] = {"name", "description", "tags", "root", "translation", "joints", "set"};
     const std::string& key = item.key();
     if (std::none_of(std::begin(kKnown), std::end(kKnown), [&](const char* s) { return key == s; })) {
       throw InputError(where + ": unknown key \"" + key + "\"");
@@ -146,6 +155,7 @@ json keyPoseToJson(const KeyPose& k) {
     if (!angles.empty()) joints[std::string(body::jointName(joint))] = angles;
   }
   j["joints"] = joints;
+  if (k.set != "core") j["set"] = k.set;
   return j;
 }
 
@@ -159,6 +169,18 @@ const KeyPose& builtinPose(std::string_view name) {
     if (k.name == name) return k;
   }
   throw InputError("unknown preset \"" + std::string(name) + "\"; `mannequin presets` lists the names");
+}
+
+KeyPose readKeyPoseFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot read the key pose file (check the path)");
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::parse_error& e) {
+    throw InputError(path + " is not valid JSON: " + e.what());
+  }
+  return keyPoseFromJson(j, path);
 }
 
 body::Pose groundPose(const body::Pose& pose, const body::BodyShape& shape) {

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "mannequin/poses/pose_library.h"
+#include "mannequin/core/error.h"
 
 namespace mannequin::synth {
 namespace {
@@ -86,7 +86,30 @@ bool PoseSamplerOptions::isValid(std::string* why) const {
     return fail("pose sampler: sigmas must be >= 0 (shape_sigma <= 0.1)");
   }
   if (max_attempts < 1) return fail("pose sampler: max_attempts must be >= 1");
+  if (key_pose_set != "core" && key_pose_set != "all") return fail("pose sampler: key_pose_set must be core or all");
+  for (const auto* names : {&key_poses, &held_out_poses}) {
+    for (const std::string& name : *names) {
+      if (std::none_of(poses::builtinPoses().begin(), poses::builtinPoses().end(),
+                       [&](const poses::KeyPose& k) { return k.name == name; })) {
+        if (why) *why = "pose sampler: unknown key pose \"" + name + "\" (`mannequin presets` lists the names)";
+        return false;
+      }
+    }
+  }
+  if (keyPoseChoices(*this).empty()) return fail("pose sampler: no key pose is left to sample from");
   return true;
+}
+
+std::vector<const poses::KeyPose*> keyPoseChoices(const PoseSamplerOptions& o) {
+  auto named = [](const std::vector<std::string>& names, const poses::KeyPose& k) {
+    return std::find(names.begin(), names.end(), k.name) != names.end();
+  };
+  std::vector<const poses::KeyPose*> out;
+  for (const poses::KeyPose& k : poses::builtinPoses()) {
+    const bool chosen = o.key_poses.empty() ? (o.key_pose_set == "all" || k.set == "core") : named(o.key_poses, k);
+    if (chosen && !named(o.held_out_poses, k)) out.push_back(&k);
+  }
+  return out;
 }
 
 bool primitivesInterpenetrate(const std::vector<body::PosedPrimitive>& primitives) {
@@ -110,7 +133,8 @@ bool primitivesInterpenetrate(const std::vector<body::PosedPrimitive>& primitive
 }
 
 SampledBody samplePose(const PoseSamplerOptions& o, std::mt19937_64& rng) {
-  const auto& library = poses::builtinPoses();
+  const std::vector<const poses::KeyPose*> library = keyPoseChoices(o);
+  if (library.empty()) throw InputError("pose sampler: no key pose is left to sample from");
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::uniform_int_distribution<size_t> pick(0, library.size() - 1);
   SampledBody out;
@@ -121,12 +145,12 @@ SampledBody samplePose(const PoseSamplerOptions& o, std::mt19937_64& rng) {
     const double mode = unit(rng);
     body::Pose pose;
     if (mode < o.key_share) {
-      const poses::KeyPose& k = library[pick(rng)];
+      const poses::KeyPose& k = *library[pick(rng)];
       pose = perturb(k.pose, o, rng);
       out.source = k.name;
     } else if (mode < o.key_share + o.blend_share) {
-      const poses::KeyPose& a = library[pick(rng)];
-      const poses::KeyPose& b = library[pick(rng)];
+      const poses::KeyPose& a = *library[pick(rng)];
+      const poses::KeyPose& b = *library[pick(rng)];
       const double t = unit(rng);
       for (int j = 0; j < body::kJointCount; ++j) pose.rotation[j] = a.pose.rotation[j].slerp(t, b.pose.rotation[j]);
       pose = perturb(pose, o, rng);

@@ -36,6 +36,18 @@ expect_error "stature" pose --preset walk --shape "$tmp/big_shape.json" --export
 expect_error "no such file" pose --preset walk --shape "$tmp/none.json" --export "$tmp/x.json"
 expect_error "required" pose --export "$tmp/x.json"
 
+# A key pose being authored: posed from its file, refused outside the joint limits.
+echo '{"name": "my_point", "joints": {"right_shoulder": {"flexion": 80}, "right_elbow": {"flexion": 10}}}' \
+  > "$tmp/my_point.json"
+"$bin" pose --file "$tmp/my_point.json" --export "$tmp/my_point.json.png" 2>/dev/null || fail "pose --file"
+[ -s "$tmp/my_point.json.png" ] || fail "pose --file wrote no picture"
+echo '{"name": "bent_back", "joints": {"left_knee": {"flexion": -40}}}' > "$tmp/bent_back.json"
+expect_error "left_knee" pose --file "$tmp/bent_back.json" --export "$tmp/x.png"
+echo '{"name": "red_walk", "colour": "red"}' > "$tmp/red_walk.json"
+expect_error "unknown key" pose --file "$tmp/red_walk.json" --export "$tmp/x.png"
+expect_error "not valid JSON" pose --file "$tmp/bad_shape.json" --export "$tmp/x.png"
+expect_error "excludes" pose --preset walk --file "$tmp/my_point.json" --export "$tmp/x.png"
+
 if [ "$failures" -gt 0 ]; then
   echo "$failures CLI check(s) failed"
   exit 1

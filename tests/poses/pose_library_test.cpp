@@ -49,6 +49,10 @@ TEST(PoseLibrary, FileFormatRoundTripsAndRejectsMistakes) {
   const KeyPose back = keyPoseFromJson(keyPoseToJson(walk), "round trip");
   EXPECT_LT(body::maxRotationDifference(walk.pose, back.pose), 1e-6);
   EXPECT_THROW(builtinPose("moonwalk"), InputError);
+  KeyPose added = walk;
+  added.set = "extended";
+  EXPECT_EQ(keyPoseFromJson(keyPoseToJson(added), "round trip").set, "extended");
+  EXPECT_EQ(keyPoseFromJson(keyPoseToJson(walk), "round trip").set, "core");
   using nlohmann::json;
   const json bad[] = {
       json::parse(R"({"name": "Bad Name"})"),
@@ -57,6 +61,7 @@ TEST(PoseLibrary, FileFormatRoundTripsAndRejectsMistakes) {
       json::parse(R"({"name": "x", "joints": {"left_knee": {"flexion": "ten"}}})"),
       json::parse(R"({"name": "x", "translation": [0, 1]})"),
       json::parse(R"({"name": "x", "colour": "red"})"),
+      json::parse(R"({"name": "x", "set": "mine"})"),
       json::parse(R"([1, 2, 3])"),
   };
   for (const json& j : bad) EXPECT_THROW(keyPoseFromJson(j, "test"), InputError) << j.dump();

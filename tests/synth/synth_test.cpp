@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include "mannequin/core/error.h"
 #include "mannequin/poses/pose_library.h"
 #include "mannequin/sketch/svg.h"
 #include "mannequin/synth/sample.h"
@@ -237,6 +238,42 @@ TEST(PoseSampler, SamplesAreWithinLimitsGroundedAndVaried) {
   }
   EXPECT_GT(uniform, 5);
   EXPECT_LT(uniform, 40);
+}
+
+TEST(PoseSampler, DrawsOnlyFromTheChosenKeyPoses) {
+  // The default keeps to the core set, so configs written before the extended poses sample as they did.
+  PoseSamplerOptions core;
+  const auto core_choices = keyPoseChoices(core);
+  EXPECT_EQ(core_choices.size(), 78u);
+  for (const poses::KeyPose* k : core_choices) EXPECT_EQ(k->set, "core") << k->name;
+
+  PoseSamplerOptions all;
+  all.key_pose_set = "all";
+  all.held_out_poses = {"walk"};
+  const auto all_choices = keyPoseChoices(all);
+  EXPECT_EQ(all_choices.size(), poses::builtinPoses().size() - 1);
+  for (const poses::KeyPose* k : all_choices) EXPECT_NE(k->name, "walk");
+
+  PoseSamplerOptions only;
+  only.key_poses = {"walk", "run"};
+  only.held_out_poses = {"run"};
+  only.mirror_probability = 0;
+  ASSERT_TRUE(only.isValid());
+  std::mt19937_64 rng(3);
+  for (int i = 0; i < 40; ++i) {
+    const std::string source = samplePose(only, rng).source;
+    EXPECT_TRUE(source == "walk" || source == "walk+walk" || source == "uniform") << source;
+  }
+
+  std::string why;
+  PoseSamplerOptions unknown;
+  unknown.held_out_poses = {"moonwalk"};
+  EXPECT_FALSE(unknown.isValid(&why));
+  EXPECT_NE(why.find("moonwalk"), std::string::npos) << why;
+  PoseSamplerOptions none = only;
+  none.held_out_poses = {"walk", "run"};
+  EXPECT_FALSE(none.isValid(&why));
+  EXPECT_THROW(samplePose(none, rng), InputError);
 }
 
 TEST(PoseSampler, DetectsInterpenetration) {

@@ -72,6 +72,12 @@ struct TrainConfig {
   // the shape head (with loss.shape to ask for it) can learn to read
   // proportions from the drawing. The joint lifter's bodies follow it too.
   double shape_sigma = synth::PoseSamplerOptions{}.shape_sigma;
+  // The key poses the training poses come from (synth::PoseSamplerOptions):
+  // "core" (the first 78; every model up to interpreter-v20) or "all" (core
+  // and extended), less held_out_poses, which `eval --key-poses` can then
+  // test on as poses the model never saw.
+  std::string key_pose_set = synth::PoseSamplerOptions{}.key_pose_set;
+  std::vector<std::string> held_out_poses;
   int threads = 2;
   int checkpoint_every = 250, log_every = 25;
   std::string run_dir = "runs/interpreter";

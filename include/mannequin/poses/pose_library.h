@@ -4,13 +4,17 @@
 //   {"name": "walk", "description": "...", "tags": ["locomotion"],
 //    "root": {"flexion": 0, "lateral": 0, "twist": 0},
 //    "translation": [x, y, z],                // optional; default: grounded
-//    "joints": {"left_hip": {"flexion": 25}, "right_knee": {"flexion": 15}, ...}}
+//    "joints": {"left_hip": {"flexion": 25}, "right_knee": {"flexion": 15}, ...},
+//    "set": "extended"}                       // optional; default: "core"
 //
 // Angles are degrees in each joint's anatomical coordinates (names per
 // joint from body::anatomicalNames, listed in docs/joints.md); omitted
 // joints and fields are 0 (the T-pose). "root" rotates the pelvis (global
 // orientation). Without "translation" the pose is grounded: centred over
-// the origin with its lowest point on the floor y = 0.
+// the origin with its lowest point on the floor y = 0. "set" groups the
+// library so that a training config can choose what it samples from:
+// "core" holds the first 78 poses (every model up to interpreter-v20
+// trained on these alone), "extended" the poses added later.
 #pragma once
 
 #include <string>
@@ -29,7 +33,11 @@ struct KeyPose {
   std::vector<std::string> tags;
   body::Pose pose;  // rotations; translation is used only when !grounded
   bool grounded = true;
+  std::string set = "core";  // one of kKeyPoseSets
 };
+
+// The sets a key pose may belong to.
+inline constexpr const char* kKeyPoseSets[] = {"core", "extended"};
 
 // Throws InputError naming the file (source), joint and field on any error
 // (unknown joint or field, non-numeric value, bad name).
@@ -40,6 +48,9 @@ nlohmann::json keyPoseToJson(const KeyPose& key_pose);
 const std::vector<KeyPose>& builtinPoses();
 // Throws InputError listing how to see the names if there is no such preset.
 const KeyPose& builtinPose(std::string_view name);
+// A key pose file (the format above), e.g. one being authored; throws
+// InputError naming the file on any error.
+KeyPose readKeyPoseFile(const std::string& path);
 
 // The key pose placed for a body shape: grounded poses get the translation
 // that puts the lowest point of the mannequin on y = 0 with the pelvis over

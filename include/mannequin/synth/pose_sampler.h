@@ -6,8 +6,10 @@
 
 #include <random>
 #include <string>
+#include <vector>
 
 #include "mannequin/body/body.h"
+#include "mannequin/poses/pose_library.h"
 
 namespace mannequin::synth {
 
@@ -20,6 +22,16 @@ struct PoseSamplerOptions {
   double spine_sigma_deg = 5;      // spine, neck, head
   double shape_sigma = 0.025;      // relative spread of the shape factors
   int max_attempts = 50;           // rejections before accepting the last sample
+  // Which key poses the key and blend shares draw from: "core" (the first
+  // 78, what every model up to interpreter-v20 saw) or "all" (core and
+  // extended; poses::KeyPose::set). key_poses, when not empty, names the
+  // poses to use instead (e.g. to test on held-out ones); held_out_poses
+  // are left out of either (e.g. to train without them).
+  std::string key_pose_set = "core";
+  std::vector<std::string> key_poses;
+  std::vector<std::string> held_out_poses;
+  // Checks the names too: every name must be a built-in pose, and some key
+  // pose must remain.
   bool isValid(std::string* why = nullptr) const;
 };
 
@@ -29,6 +41,9 @@ struct SampledBody {
   std::string source;  // the key pose(s) it came from, or "uniform"
   int attempts = 1;    // samples drawn until one passed the interpenetration test
 };
+
+// The built-in key poses the options draw from, by name.
+std::vector<const poses::KeyPose*> keyPoseChoices(const PoseSamplerOptions& options);
 
 SampledBody samplePose(const PoseSamplerOptions& options, std::mt19937_64& rng);
 
