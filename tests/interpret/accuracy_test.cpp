@@ -14,23 +14,24 @@
 #include "mannequin/interpret/evaluation.h"
 #include "mannequin/interpret/interpreter.h"
 #include "mannequin/interpret/training.h"
+#include "mannequin/poses/pose_library.h"
 
 namespace mannequin::interpret {
 namespace {
 
-// Measured at shipping (docs/model-card.md, interpreter-v20, read with the
+// Measured at shipping (docs/model-card.md, interpreter-v23, read with the
 // mirror average, the joints read near each heatmap's peak and read again
 // near the fit, the joint lifter's depth blended in, the pose refiner's
 // correction solved for) plus a margin of about 10%.
-constexpr double kMaxPaMpjpeLimbs = 0.119;  // metres (measured 0.1081 on 150 sketches)
-constexpr double kMaxMpjpe = 0.117;         // metres (0.1065)
-constexpr double kMaxJoint2dPx = 14.3;      // pixels of a 512-pixel canvas (12.96)
-constexpr double kMaxChamfer = 0.057;       // metres (0.0521)
+constexpr double kMaxPaMpjpeLimbs = 0.119;  // metres (measured 0.1107 on 150 sketches)
+constexpr double kMaxMpjpe = 0.117;         // metres (0.1089)
+constexpr double kMaxJoint2dPx = 14.3;      // pixels of a 512-pixel canvas (13.11)
+constexpr double kMaxChamfer = 0.057;       // metres (0.0528)
 // Limbs that truly leave the image plane by > 30% of their length and come
 // out pointing the right way (toward or away from the viewer); chance is 0.5.
-constexpr double kMinDepthSignAccuracy = 0.80;  // (0.881 of 776)
+constexpr double kMinDepthSignAccuracy = 0.80;  // (0.866 of 776)
 // The same split drawn into images and traced back, as `infer` reads PNG
-// scans (measured 0.1085 on 150 sketches).
+// scans (measured 0.1113 on 150 sketches).
 constexpr double kMaxScanPaMpjpeLimbs = 0.120;
 
 const std::string kModel = std::string(MANNEQUIN_SOURCE_DIR) + "/models/interpreter.pt";
@@ -93,6 +94,41 @@ TEST(ShippedModel, MeetsItsThresholdsOnTheHeldOutStyleSplit) {
   EXPECT_NEAR(each, e.pa_mpjpe_limbs, 1e-9);
   for (std::size_t g = 0; g < e.by_view.size(); ++g) EXPECT_EQ(in_group[g], e.by_view[g].count) << e.by_view[g].view;
   EXPECT_EQ(e.toJson()["sketches"].size(), e.sketches.size());
+}
+
+// The key poses the shipped model's training left out (its config's
+// held_out_poses) and the extended ones it trained on, by name.
+std::vector<std::string> shippedKeyPoses(bool held_out) {
+  nlohmann::json metadata;
+  loadModel(kModel, &metadata);
+  const TrainConfig config = TrainConfig::fromJson(metadata.at("train_config"));
+  if (held_out) return config.held_out_poses;
+  std::vector<std::string> trained;
+  for (const poses::KeyPose& k : poses::builtinPoses()) {
+    const auto& out = config.held_out_poses;
+    if (k.set == "extended" && std::find(out.begin(), out.end(), k.name) == out.end()) trained.push_back(k.name);
+  }
+  return trained;
+}
+
+// Poses beyond the 78 core ones: the extended key poses it trained on read
+// well below the flat reference and v20, which never saw them (0.1319
+// against 0.1506 m on 300); the ones it never saw still beat reading the 2D
+// joints perfectly with zero depth (0.1345 against 0.1461 m on 300).
+TEST(ShippedModel, ReadsTheExtendedKeyPosesAndOnesItNeverSaw) {
+  synth::SynthOptions split = heldOutStyle();
+  split.poses.key_poses = shippedKeyPoses(false);
+  ASSERT_GE(split.poses.key_poses.size(), 30u);
+  const EvalResult trained = evaluateModel(kModel, split, 100);
+  RecordProperty("extended_pa_mpjpe_limbs_mm", int(trained.pa_mpjpe_limbs * 1000));
+  EXPECT_LT(trained.pa_mpjpe_limbs, 0.145);
+  EXPECT_LT(trained.pa_mpjpe_limbs, trained.flat_pa_mpjpe_limbs - 0.015);
+
+  split.poses.key_poses = shippedKeyPoses(true);
+  ASSERT_GE(split.poses.key_poses.size(), 5u);
+  const EvalResult unseen = evaluateModel(kModel, split, 100);
+  RecordProperty("held_out_poses_pa_mpjpe_limbs_mm", int(unseen.pa_mpjpe_limbs * 1000));
+  EXPECT_LT(unseen.pa_mpjpe_limbs, unseen.flat_pa_mpjpe_limbs);
 }
 
 // Reading each joint again near where the fit put it (where a heatmap
