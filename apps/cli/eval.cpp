@@ -76,6 +76,9 @@ class EvalCommand : public Command {
                     "Draw the split's key and blended poses from these presets only, e.g. the held_out_poses of a "
                     "training config (how a model reads poses it never trained on)")
         ->delimiter(',');
+    sub->add_flag("--key-pose-contacts", key_pose_contacts_,
+                  "Keep the contacts a key pose has as authored (a hand on the head, legs crossed) in the split's "
+                  "poses; without it such poses come up only when perturbed apart");
     return sub;
   }
 
@@ -190,6 +193,7 @@ class EvalCommand : public Command {
       o.poses.key_poses = key_poses_;
       o.poses.held_out_poses.clear();  // the named poses are the test
     }
+    if (key_pose_contacts_) o.poses.allow_key_pose_contacts = true;
     std::string why;
     if (!o.poses.isValid(&why)) throw InputError(why);
     return o;
@@ -197,6 +201,7 @@ class EvalCommand : public Command {
 
   std::string style_ = "held-out", key_pose_set_;
   std::vector<std::string> key_poses_;
+  bool key_pose_contacts_ = false;
   std::string model_ = MANNEQUIN_DEFAULT_MODEL, json_, sheet_, baseline_, input_ = "vector";
   int sheet_count_ = 8;
   interpret::InterpretOptions options_;

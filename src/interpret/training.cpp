@@ -59,6 +59,7 @@ synth::SynthOptions trainingSynthOptions(const TrainConfig& c, std::uint64_t see
   o.poses.shape_sigma = c.shape_sigma;
   o.poses.key_pose_set = c.key_pose_set;
   o.poses.held_out_poses = c.held_out_poses;
+  o.poses.allow_key_pose_contacts = c.allow_key_pose_contacts;
   o.raster = true;
   o.raster_options.size = c.network.raster_size;
   o.mask_size = c.network.maskSize();
@@ -452,6 +453,7 @@ void visitFields(Config& c, Visit&& visit) {
   visit("shape_sigma", c.shape_sigma);
   visit("key_pose_set", c.key_pose_set);
   visit("held_out_poses", c.held_out_poses);
+  visit("allow_key_pose_contacts", c.allow_key_pose_contacts);
   visit("threads", c.threads);
   visit("checkpoint_every", c.checkpoint_every);
   visit("log_every", c.log_every);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <numbers>
 
 #include "mannequin/core/error.h"
@@ -112,7 +113,12 @@ std::vector<const poses::KeyPose*> keyPoseChoices(const PoseSamplerOptions& o) {
   return out;
 }
 
-bool primitivesInterpenetrate(const std::vector<body::PosedPrimitive>& primitives) {
+namespace {
+
+// Calls on_contact(a, b) for each deep overlap of primitives of the
+// non-adjacent bones a and b; stops when it returns true.
+template <typename OnContact>
+void visitInterpenetrations(const std::vector<body::PosedPrimitive>& primitives, OnContact&& on_contact) {
   // Sample points along each limb cylinder's axis; a point deep inside a
   // primitive of a non-adjacent bone is an interpenetration.
   for (const body::PosedPrimitive& a : primitives) {
@@ -125,11 +131,65 @@ bool primitivesInterpenetrate(const std::vector<body::PosedPrimitive>& primitive
                                     : a.world * Eigen::Vector3d(0, (v - 0.5) * pa.radii.y(), 0);
       for (const body::PosedPrimitive& b : primitives) {
         if (adjacentBones(pa.bone, b.primitive->bone)) continue;
-        if (body::containsPoint(b, p, -0.01)) return true;
+        if (body::containsPoint(b, p, -0.01) && on_contact(pa.bone, b.primitive->bone)) return;
       }
     }
   }
-  return false;
+}
+
+std::pair<int, int> bonePair(int a, int b) { return {std::min(a, b), std::max(a, b)}; }
+
+BoneContacts mirroredContacts(const BoneContacts& contacts) {
+  BoneContacts out;
+  for (const auto& [a, b] : contacts) out.push_back(bonePair(body::mirroredJoint(a), body::mirroredJoint(b)));
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+BoneContacts unionOf(const BoneContacts& a, const BoneContacts& b) {
+  BoneContacts out;
+  std::set_union(a.begin(), a.end(), b.begin(), b.end(), std::back_inserter(out));
+  return out;
+}
+
+BoneContacts contactsOnMeanBody(const body::Pose& pose) {
+  const body::BodyShape mean;
+  return interpenetratingBones(
+      body::posePrimitives(body::buildPrimitiveBody(mean), body::forwardKinematics(body::Skeleton::fromShape(mean), pose)));
+}
+
+}  // namespace
+
+BoneContacts interpenetratingBones(const std::vector<body::PosedPrimitive>& primitives) {
+  BoneContacts out;
+  visitInterpenetrations(primitives, [&](int a, int b) {
+    out.push_back(bonePair(a, b));
+    return false;
+  });
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+bool primitivesInterpenetrate(const std::vector<body::PosedPrimitive>& primitives, const BoneContacts& allowed) {
+  bool found = false;
+  visitInterpenetrations(primitives, [&](int a, int b) {
+    found = !std::binary_search(allowed.begin(), allowed.end(), bonePair(a, b));
+    return found;
+  });
+  return found;
+}
+
+BoneContacts keyPoseContacts(const poses::KeyPose& pose) {
+  // The built-in poses' contacts are found once (all threads share them).
+  static const std::vector<BoneContacts> builtin = [] {
+    std::vector<BoneContacts> out;
+    for (const poses::KeyPose& k : poses::builtinPoses()) out.push_back(contactsOnMeanBody(k.pose));
+    return out;
+  }();
+  const std::vector<poses::KeyPose>& library = poses::builtinPoses();
+  if (&pose >= library.data() && &pose < library.data() + library.size()) return builtin[&pose - library.data()];
+  return contactsOnMeanBody(pose.pose);
 }
 
 SampledBody samplePose(const PoseSamplerOptions& o, std::mt19937_64& rng) {
@@ -144,10 +204,12 @@ SampledBody samplePose(const PoseSamplerOptions& o, std::mt19937_64& rng) {
   for (int attempt = 0; attempt < o.max_attempts; ++attempt) {
     const double mode = unit(rng);
     body::Pose pose;
+    BoneContacts allowed;  // the contacts of the key pose(s) the sample comes from, if kept
     if (mode < o.key_share) {
       const poses::KeyPose& k = *library[pick(rng)];
       pose = perturb(k.pose, o, rng);
       out.source = k.name;
+      if (o.allow_key_pose_contacts) allowed = keyPoseContacts(k);
     } else if (mode < o.key_share + o.blend_share) {
       const poses::KeyPose& a = *library[pick(rng)];
       const poses::KeyPose& b = *library[pick(rng)];
@@ -155,6 +217,7 @@ SampledBody samplePose(const PoseSamplerOptions& o, std::mt19937_64& rng) {
       for (int j = 0; j < body::kJointCount; ++j) pose.rotation[j] = a.pose.rotation[j].slerp(t, b.pose.rotation[j]);
       pose = perturb(pose, o, rng);
       out.source = a.name + "+" + b.name;
+      if (o.allow_key_pose_contacts) allowed = unionOf(keyPoseContacts(a), keyPoseContacts(b));
     } else {
       pose = uniformPose(rng);
       out.source = "uniform";
@@ -162,11 +225,12 @@ SampledBody samplePose(const PoseSamplerOptions& o, std::mt19937_64& rng) {
     if (unit(rng) < o.mirror_probability) {
       pose = body::mirrorPose(pose);
       out.source += " (mirrored)";
+      allowed = mirroredContacts(allowed);
     }
     out.pose = body::clampToLimits(pose);
     out.pose.translation.setZero();
     const auto posed = body::posePrimitives(primitives, body::forwardKinematics(skeleton, out.pose));
-    if (!primitivesInterpenetrate(posed) || attempt + 1 == o.max_attempts) {
+    if (!primitivesInterpenetrate(posed, allowed) || attempt + 1 == o.max_attempts) {
       out.pose.translation = Eigen::Vector3d(0, -body::lowestPoint(posed), 0);
       out.attempts = attempt + 1;
       break;

@@ -88,6 +88,9 @@ TEST(DescribeSplit, TellsSplitsApartBySeedStyleAndInput) {
   synth::SynthOptions other_cameras = heldOutStyle(900001);
   other_cameras.cameras.front_share = 0.3;
   EXPECT_NE(held_out, describeSplit(other_cameras, EvalInput::kVector));
+  synth::SynthOptions with_contacts = heldOutStyle(900001);
+  with_contacts.poses.allow_key_pose_contacts = true;
+  EXPECT_NE(held_out, describeSplit(with_contacts, EvalInput::kVector));
   // A record read back from its file still matches (numbers survive the round trip).
   EXPECT_EQ(nlohmann::json::parse(held_out.dump(2)), held_out);
 }

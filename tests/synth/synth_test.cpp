@@ -287,6 +287,42 @@ TEST(PoseSampler, DetectsInterpenetration) {
   EXPECT_FALSE(primitivesInterpenetrate(body::posePrimitives(s.primitives, body::forwardKinematics(s.skeleton, s.pose))));
 }
 
+TEST(PoseSampler, KeepsTheContactsAKeyPoseHasOnlyWhenAsked) {
+  const poses::KeyPose& hands_on_head = poses::builtinPose("hands_behind_head");
+  const BoneContacts contacts = keyPoseContacts(hands_on_head);
+  ASSERT_FALSE(contacts.empty());
+  EXPECT_TRUE(keyPoseContacts(poses::builtinPose("stand")).empty());
+
+  // Unperturbed, the pose always has its contacts: off, every draw is rejected; on, the first is kept.
+  PoseSamplerOptions o;
+  o.key_poses = {"hands_behind_head"};
+  o.key_share = 1;
+  o.blend_share = 0;
+  o.perturb_sigma_deg = o.spine_sigma_deg = o.shape_sigma = 0;
+  o.max_attempts = 5;
+  std::mt19937_64 rng(4);
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(samplePose(o, rng).attempts, 5);
+  o.allow_key_pose_contacts = true;
+  int mirrored = 0;
+  for (int i = 0; i < 12; ++i) {
+    const SampledBody b = samplePose(o, rng);
+    EXPECT_EQ(b.attempts, 1) << b.source;
+    const bool is_mirrored = b.source.find("mirrored") != std::string::npos;
+    mirrored += is_mirrored;
+    const body::Pose want = body::clampToLimits(is_mirrored ? body::mirrorPose(hands_on_head.pose) : hands_on_head.pose);
+    EXPECT_TRUE(b.pose.rotation[body::kLeftElbow].isApprox(want.rotation[body::kLeftElbow], 1e-9)) << b.source;
+  }
+  EXPECT_GT(mirrored, 0);  // the mirrored contacts are allowed too
+
+  // A contact the key pose does not have still counts: an arm through the chest.
+  const Scene s("t_pose");
+  body::Pose p = s.pose;
+  p.rotation[body::kLeftShoulder] = body::fromAnatomical(body::kLeftShoulder, {0.95 * M_PI, 0, 0});
+  const auto posed = body::posePrimitives(s.primitives, body::forwardKinematics(s.skeleton, p));
+  EXPECT_TRUE(primitivesInterpenetrate(posed, contacts));
+  EXPECT_FALSE(primitivesInterpenetrate(posed, interpenetratingBones(posed)));
+}
+
 TEST(Camera, SamplerCoversFrontThreeQuarterAndBackViews) {
   std::mt19937_64 rng(5);
   int front = 0, back = 0;

@@ -78,6 +78,9 @@ struct TrainConfig {
   // test on as poses the model never saw.
   std::string key_pose_set = synth::PoseSamplerOptions{}.key_pose_set;
   std::vector<std::string> held_out_poses;
+  // Keep the contacts a key pose has as authored (a hand on the head, legs
+  // crossed) in its training samples (synth::PoseSamplerOptions).
+  bool allow_key_pose_contacts = synth::PoseSamplerOptions{}.allow_key_pose_contacts;
   int threads = 2;
   int checkpoint_every = 250, log_every = 25;
   std::string run_dir = "runs/interpreter";

@@ -1,7 +1,8 @@
 // Random plausible poses without motion capture: the authored key-pose
 // library perturbed within the joint limits, mirrored, blended, plus a
 // share sampled uniformly within the limits; poses whose primitives
-// interpenetrate are rejected. Body shape varies only a little (paper 3.1).
+// interpenetrate are rejected (optionally except the contacts the key pose
+// itself has). Body shape varies only a little (paper 3.1).
 #pragma once
 
 #include <random>
@@ -30,6 +31,14 @@ struct PoseSamplerOptions {
   std::string key_pose_set = "core";
   std::vector<std::string> key_poses;
   std::vector<std::string> held_out_poses;
+  // Keep the contacts a key pose has as authored (a hand on the head, legs
+  // crossed, knees hugged to the chest) in the samples drawn from it, so
+  // that only new contacts reject a sample. Off, such a pose survives only
+  // when the perturbation happens to pull the parts apart: hands_behind_head
+  // then comes up 6% as often as a pose without contacts, and never with its
+  // hands on the head. Off is what every split and model up to
+  // interpreter-v23 used.
+  bool allow_key_pose_contacts = false;
   // Checks the names too: every name must be a built-in pose, and some key
   // pose must remain.
   bool isValid(std::string* why = nullptr) const;
@@ -47,7 +56,19 @@ std::vector<const poses::KeyPose*> keyPoseChoices(const PoseSamplerOptions& opti
 
 SampledBody samplePose(const PoseSamplerOptions& options, std::mt19937_64& rng);
 
-// True when two primitives of non-adjacent body parts overlap deeply.
-bool primitivesInterpenetrate(const std::vector<body::PosedPrimitive>& primitives);
+// Pairs of bones (joint indices, the smaller first, sorted) whose
+// primitives touch or overlap.
+using BoneContacts = std::vector<std::pair<int, int>>;
+
+// The bone pairs of non-adjacent body parts whose primitives overlap deeply.
+BoneContacts interpenetratingBones(const std::vector<body::PosedPrimitive>& primitives);
+
+// True when two primitives of non-adjacent body parts overlap deeply, other
+// than the pairs in `allowed`.
+bool primitivesInterpenetrate(const std::vector<body::PosedPrimitive>& primitives,
+                              const BoneContacts& allowed = {});
+
+// The contacts a key pose has as authored, on the mean body.
+BoneContacts keyPoseContacts(const poses::KeyPose& pose);
 
 }  // namespace mannequin::synth
