@@ -15,23 +15,24 @@
 #include "mannequin/interpret/interpreter.h"
 #include "mannequin/interpret/training.h"
 #include "mannequin/poses/pose_library.h"
+#include "mannequin/synth/pose_sampler.h"
 
 namespace mannequin::interpret {
 namespace {
 
-// Measured at shipping (docs/model-card.md, interpreter-v23, read with the
+// Measured at shipping (docs/model-card.md, interpreter-v24, read with the
 // mirror average, the joints read near each heatmap's peak and read again
 // near the fit, the joint lifter's depth blended in, the pose refiner's
-// correction solved for) plus a margin of about 10%.
-constexpr double kMaxPaMpjpeLimbs = 0.119;  // metres (measured 0.1107 on 150 sketches)
-constexpr double kMaxMpjpe = 0.117;         // metres (0.1089)
-constexpr double kMaxJoint2dPx = 14.3;      // pixels of a 512-pixel canvas (13.11)
-constexpr double kMaxChamfer = 0.057;       // metres (0.0528)
+// correction solved for) plus a margin of 6 to 9%.
+constexpr double kMaxPaMpjpeLimbs = 0.119;  // metres (measured 0.1115 on 150 sketches)
+constexpr double kMaxMpjpe = 0.117;         // metres (0.1102)
+constexpr double kMaxJoint2dPx = 14.3;      // pixels of a 512-pixel canvas (13.13)
+constexpr double kMaxChamfer = 0.057;       // metres (0.0536)
 // Limbs that truly leave the image plane by > 30% of their length and come
 // out pointing the right way (toward or away from the viewer); chance is 0.5.
 constexpr double kMinDepthSignAccuracy = 0.80;  // (0.866 of 776)
 // The same split drawn into images and traced back, as `infer` reads PNG
-// scans (measured 0.1113 on 150 sketches).
+// scans (measured 0.1106 on 150 sketches).
 constexpr double kMaxScanPaMpjpeLimbs = 0.120;
 
 const std::string kModel = std::string(MANNEQUIN_SOURCE_DIR) + "/models/interpreter.pt";
@@ -112,9 +113,10 @@ std::vector<std::string> shippedKeyPoses(bool held_out) {
 }
 
 // Poses beyond the 78 core ones: the extended key poses it trained on read
-// well below the flat reference and v20, which never saw them (0.1319
-// against 0.1506 m on 300); the ones it never saw still beat reading the 2D
-// joints perfectly with zero depth (0.1345 against 0.1461 m on 300).
+// well below the flat reference and v20, which never saw them (v24 0.1256,
+// v23 0.1319, v20 0.1506 m on 300); the ones it never saw still beat
+// reading the 2D joints perfectly with zero depth (0.1304 against 0.1461 m
+// on 300).
 TEST(ShippedModel, ReadsTheExtendedKeyPosesAndOnesItNeverSaw) {
   synth::SynthOptions split = heldOutStyle();
   split.poses.key_poses = shippedKeyPoses(false);
@@ -129,6 +131,25 @@ TEST(ShippedModel, ReadsTheExtendedKeyPosesAndOnesItNeverSaw) {
   const EvalResult unseen = evaluateModel(kModel, split, 100);
   RecordProperty("held_out_poses_pa_mpjpe_limbs_mm", int(unseen.pa_mpjpe_limbs * 1000));
   EXPECT_LT(unseen.pa_mpjpe_limbs, unseen.flat_pa_mpjpe_limbs);
+}
+
+// The core key poses whose parts touch as authored (a hand on the head,
+// legs crossed, hands on the thighs), drawn with their contacts: trained
+// with them kept (allow_key_pose_contacts), the shipped model reads them
+// nearly as well as the core split and far below the flat reference
+// (0.1124 against 0.1478 m on 150; v23, which saw them only when its
+// perturbations pulled the parts apart, 0.1160).
+TEST(ShippedModel, ReadsPosesWhosePartsTouch) {
+  synth::SynthOptions split = heldOutStyle();
+  split.poses.allow_key_pose_contacts = true;
+  for (const poses::KeyPose& k : poses::builtinPoses()) {
+    if (k.set == "core" && !synth::keyPoseContacts(k).empty()) split.poses.key_poses.push_back(k.name);
+  }
+  ASSERT_GE(split.poses.key_poses.size(), 10u);
+  const EvalResult e = evaluateModel(kModel, split, 100);
+  RecordProperty("contact_poses_pa_mpjpe_limbs_mm", int(e.pa_mpjpe_limbs * 1000));
+  EXPECT_LT(e.pa_mpjpe_limbs, 0.125);
+  EXPECT_LT(e.pa_mpjpe_limbs, e.flat_pa_mpjpe_limbs - 0.02);
 }
 
 // Reading each joint again near where the fit put it (where a heatmap
