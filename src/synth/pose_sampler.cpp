@@ -154,8 +154,9 @@ BoneContacts unionOf(const BoneContacts& a, const BoneContacts& b) {
 
 BoneContacts contactsOnMeanBody(const body::Pose& pose) {
   const body::BodyShape mean;
-  return interpenetratingBones(
-      body::posePrimitives(body::buildPrimitiveBody(mean), body::forwardKinematics(body::Skeleton::fromShape(mean), pose)));
+  const body::Skeleton skeleton = body::Skeleton::fromShape(mean);
+  const auto posed = body::posePrimitives(body::buildPrimitiveBody(mean), body::forwardKinematics(skeleton, pose));
+  return interpenetratingBones(posed);
 }
 
 }  // namespace

@@ -309,7 +309,8 @@ TEST(PoseSampler, KeepsTheContactsAKeyPoseHasOnlyWhenAsked) {
     EXPECT_EQ(b.attempts, 1) << b.source;
     const bool is_mirrored = b.source.find("mirrored") != std::string::npos;
     mirrored += is_mirrored;
-    const body::Pose want = body::clampToLimits(is_mirrored ? body::mirrorPose(hands_on_head.pose) : hands_on_head.pose);
+    const body::Pose drawn = is_mirrored ? body::mirrorPose(hands_on_head.pose) : hands_on_head.pose;
+    const body::Pose want = body::clampToLimits(drawn);
     EXPECT_TRUE(b.pose.rotation[body::kLeftElbow].isApprox(want.rotation[body::kLeftElbow], 1e-9)) << b.source;
   }
   EXPECT_GT(mirrored, 0);  // the mirrored contacts are allowed too

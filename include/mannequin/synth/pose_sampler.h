@@ -57,7 +57,7 @@ std::vector<const poses::KeyPose*> keyPoseChoices(const PoseSamplerOptions& opti
 SampledBody samplePose(const PoseSamplerOptions& options, std::mt19937_64& rng);
 
 // Pairs of bones (joint indices, the smaller first, sorted) whose
-// primitives touch or overlap.
+// primitives overlap.
 using BoneContacts = std::vector<std::pair<int, int>>;
 
 // The bone pairs of non-adjacent body parts whose primitives overlap deeply.
