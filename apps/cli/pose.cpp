@@ -32,8 +32,9 @@ void checkAuthoredPose(const poses::KeyPose& key, const body::BodyShape& shape) 
     throw InputError(key.name + " is outside the joint limits (ranges: docs/joints.md):" + list);
   }
   const body::Pose placed = poses::placeKeyPose(key, shape);
-  const auto posed = body::posePrimitives(body::buildPrimitiveBody(shape),
-                                          body::forwardKinematics(body::Skeleton::fromShape(shape), placed));
+  const body::PrimitiveBody primitives = body::buildPrimitiveBody(shape);
+  const body::JointTransforms transforms = body::forwardKinematics(body::Skeleton::fromShape(shape), placed);
+  const auto posed = body::posePrimitives(primitives, transforms);
   if (synth::primitivesInterpenetrate(posed)) {
     std::fprintf(stderr, "warning: %s: two body parts overlap deeply; the pose sampler will skip it\n",
                  key.name.c_str());

@@ -155,8 +155,8 @@ BoneContacts unionOf(const BoneContacts& a, const BoneContacts& b) {
 BoneContacts contactsOnMeanBody(const body::Pose& pose) {
   const body::BodyShape mean;
   const body::Skeleton skeleton = body::Skeleton::fromShape(mean);
-  const auto posed = body::posePrimitives(body::buildPrimitiveBody(mean), body::forwardKinematics(skeleton, pose));
-  return interpenetratingBones(posed);
+  const body::PrimitiveBody primitives = body::buildPrimitiveBody(mean);  // the posed primitives point into it
+  return interpenetratingBones(body::posePrimitives(primitives, body::forwardKinematics(skeleton, pose)));
 }
 
 }  // namespace

@@ -77,8 +77,11 @@ struct PosedPrimitive {
   Eigen::Isometry3d world = Eigen::Isometry3d::Identity();  // primitive frame -> world
 };
 
+// The posed primitives point into `body`, which must outlive them (so a
+// temporary body is refused at compile time).
 std::vector<PosedPrimitive> posePrimitives(const PrimitiveBody& body,
                                            const JointTransforms& transforms);
+std::vector<PosedPrimitive> posePrimitives(PrimitiveBody&& body, const JointTransforms& transforms) = delete;
 
 // Nearest ray parameter t > t_min at which origin + t * direction (world)
 // meets the primitive's closed surface; nullopt if it does not.
