@@ -21,8 +21,9 @@ bool endsWith(const std::string& s, const std::string& suffix) {
 }
 
 // A pose being authored must hold within the joint limits, mirrored too (the
-// library's tests ask the same); touching parts are only a warning because
-// the pose sampler rejects them anyway.
+// library's tests ask the same). Touching parts are only a warning: a sampler
+// with allow_key_pose_contacts (the shipped training config) keeps them, any
+// other rejects the pose's samples that still have them.
 void checkAuthoredPose(const poses::KeyPose& key, const body::BodyShape& shape) {
   std::vector<std::string> violations = body::limitViolations(key.pose);
   for (const std::string& v : body::limitViolations(body::mirrorPose(key.pose))) violations.push_back(v + " (mirrored)");
@@ -35,10 +36,16 @@ void checkAuthoredPose(const poses::KeyPose& key, const body::BodyShape& shape) 
   const body::PrimitiveBody primitives = body::buildPrimitiveBody(shape);
   const body::JointTransforms transforms = body::forwardKinematics(body::Skeleton::fromShape(shape), placed);
   const auto posed = body::posePrimitives(primitives, transforms);
-  if (synth::primitivesInterpenetrate(posed)) {
-    std::fprintf(stderr, "warning: %s: two body parts overlap deeply; the pose sampler will skip it\n",
-                 key.name.c_str());
+  const synth::BoneContacts contacts = synth::interpenetratingBones(posed);
+  if (contacts.empty()) return;
+  std::string pairs;
+  for (const auto& [a, b] : contacts) {
+    pairs += (pairs.empty() ? "" : ", ") + std::string(body::jointName(a)) + " and " + std::string(body::jointName(b));
   }
+  std::fprintf(stderr,
+               "warning: %s: body parts overlap deeply (%s); training keeps such a pose as authored only with "
+               "allow_key_pose_contacts, otherwise it skips the samples that still overlap\n",
+               key.name.c_str(), pairs.c_str());
 }
 
 class PoseCommand : public Command {

@@ -39,8 +39,14 @@ expect_error "required" pose --export "$tmp/x.json"
 # A key pose being authored: posed from its file, refused outside the joint limits.
 echo '{"name": "my_point", "joints": {"right_shoulder": {"flexion": 80}, "right_elbow": {"flexion": 10}}}' \
   > "$tmp/my_point.json"
-"$bin" pose --file "$tmp/my_point.json" --export "$tmp/my_point.json.png" 2>/dev/null || fail "pose --file"
+"$bin" pose --file "$tmp/my_point.json" --export "$tmp/my_point.json.png" 2> "$tmp/my_point.err" || fail "pose --file"
 [ -s "$tmp/my_point.json.png" ] || fail "pose --file wrote no picture"
+grep -q "warning" "$tmp/my_point.err" && fail "pose --file warned about a pose whose parts do not touch"
+# The library's hands_behind_head touches the head: a warning that names the parts, and the picture anyway.
+hbh="$(dirname "$0")/../../data/poses/hands_behind_head.json"
+"$bin" pose --file "$hbh" --export "$tmp/hbh.png" 2> "$tmp/hbh.err" || fail "pose --file with touching parts"
+[ -s "$tmp/hbh.png" ] || fail "pose --file with touching parts wrote no picture"
+grep -q "overlap deeply (.*head" "$tmp/hbh.err" || fail "the overlap warning does not name the head: $(cat "$tmp/hbh.err")"
 echo '{"name": "bent_back", "joints": {"left_knee": {"flexion": -40}}}' > "$tmp/bent_back.json"
 expect_error "left_knee" pose --file "$tmp/bent_back.json" --export "$tmp/x.png"
 echo '{"name": "red_walk", "colour": "red"}' > "$tmp/red_walk.json"
