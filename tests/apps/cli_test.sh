@@ -46,7 +46,8 @@ grep -q "warning" "$tmp/my_point.err" && fail "pose --file warned about a pose w
 hbh="$(dirname "$0")/../../data/poses/hands_behind_head.json"
 "$bin" pose --file "$hbh" --export "$tmp/hbh.png" 2> "$tmp/hbh.err" || fail "pose --file with touching parts"
 [ -s "$tmp/hbh.png" ] || fail "pose --file with touching parts wrote no picture"
-grep -q "overlap deeply (.*head" "$tmp/hbh.err" || fail "the overlap warning does not name the head: $(cat "$tmp/hbh.err")"
+grep -q "overlap deeply (.*head" "$tmp/hbh.err" \
+  || fail "the overlap warning does not name the head: $(cat "$tmp/hbh.err")"
 echo '{"name": "bent_back", "joints": {"left_knee": {"flexion": -40}}}' > "$tmp/bent_back.json"
 expect_error "left_knee" pose --file "$tmp/bent_back.json" --export "$tmp/x.png"
 echo '{"name": "red_walk", "colour": "red"}' > "$tmp/red_walk.json"
