@@ -32,11 +32,7 @@ void checkAuthoredPose(const poses::KeyPose& key, const body::BodyShape& shape) 
     for (size_t i = 0; i < violations.size() && i < 5; ++i) list += "\n  " + violations[i];
     throw InputError(key.name + " is outside the joint limits (ranges: docs/joints.md):" + list);
   }
-  const body::Pose placed = poses::placeKeyPose(key, shape);
-  const body::PrimitiveBody primitives = body::buildPrimitiveBody(shape);
-  const body::JointTransforms transforms = body::forwardKinematics(body::Skeleton::fromShape(shape), placed);
-  const auto posed = body::posePrimitives(primitives, transforms);
-  const synth::BoneContacts contacts = synth::interpenetratingBones(posed);
+  const synth::BoneContacts contacts = synth::poseContacts(key.pose, shape);
   if (contacts.empty()) return;
   std::string pairs;
   for (const auto& [a, b] : contacts) {

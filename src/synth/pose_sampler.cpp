@@ -152,14 +152,13 @@ BoneContacts unionOf(const BoneContacts& a, const BoneContacts& b) {
   return out;
 }
 
-BoneContacts contactsOnMeanBody(const body::Pose& pose) {
-  const body::BodyShape mean;
-  const body::Skeleton skeleton = body::Skeleton::fromShape(mean);
-  const body::PrimitiveBody primitives = body::buildPrimitiveBody(mean);  // the posed primitives point into it
+}  // namespace
+
+BoneContacts poseContacts(const body::Pose& pose, const body::BodyShape& shape) {
+  const body::Skeleton skeleton = body::Skeleton::fromShape(shape);
+  const body::PrimitiveBody primitives = body::buildPrimitiveBody(shape);  // the posed primitives point into it
   return interpenetratingBones(body::posePrimitives(primitives, body::forwardKinematics(skeleton, pose)));
 }
-
-}  // namespace
 
 BoneContacts interpenetratingBones(const std::vector<body::PosedPrimitive>& primitives) {
   BoneContacts out;
@@ -185,12 +184,12 @@ BoneContacts keyPoseContacts(const poses::KeyPose& pose) {
   // The built-in poses' contacts are found once (all threads share them).
   static const std::vector<BoneContacts> builtin = [] {
     std::vector<BoneContacts> out;
-    for (const poses::KeyPose& k : poses::builtinPoses()) out.push_back(contactsOnMeanBody(k.pose));
+    for (const poses::KeyPose& k : poses::builtinPoses()) out.push_back(poseContacts(k.pose));
     return out;
   }();
   const std::vector<poses::KeyPose>& library = poses::builtinPoses();
   if (&pose >= library.data() && &pose < library.data() + library.size()) return builtin[&pose - library.data()];
-  return contactsOnMeanBody(pose.pose);
+  return poseContacts(pose.pose);
 }
 
 SampledBody samplePose(const PoseSamplerOptions& o, std::mt19937_64& rng) {

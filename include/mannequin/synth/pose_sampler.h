@@ -68,6 +68,11 @@ BoneContacts interpenetratingBones(const std::vector<body::PosedPrimitive>& prim
 bool primitivesInterpenetrate(const std::vector<body::PosedPrimitive>& primitives,
                               const BoneContacts& allowed = {});
 
+// The bone pairs whose primitives overlap deeply when a body of `shape`
+// takes `pose` (its translation does not matter). It builds the body on each
+// call: for checking one pose, not for a sampling loop.
+BoneContacts poseContacts(const body::Pose& pose, const body::BodyShape& shape = {});
+
 // The contacts a key pose has as authored, on the mean body.
 BoneContacts keyPoseContacts(const poses::KeyPose& pose);
 
