@@ -58,6 +58,7 @@ synth::SynthOptions trainingSynthOptions(const TrainConfig& c, std::uint64_t see
   o.cameras.three_quarter_share = c.camera_three_quarter_share;
   o.poses.shape_sigma = c.shape_sigma;
   o.poses.key_pose_set = c.key_pose_set;
+  o.poses.key_poses = c.key_poses;
   o.poses.held_out_poses = c.held_out_poses;
   o.poses.allow_key_pose_contacts = c.allow_key_pose_contacts;
   o.raster = true;
@@ -418,6 +419,7 @@ bool TrainConfig::isValid(std::string* why) const {
   poses.shape_sigma = shape_sigma;
   if (!poses.isValid()) return fail("shape_sigma must be in [0, 0.1]");
   poses.key_pose_set = key_pose_set;
+  poses.key_poses = key_poses;
   poses.held_out_poses = held_out_poses;
   std::string pose_problem;
   if (!poses.isValid(&pose_problem)) return fail(pose_problem);
@@ -452,6 +454,7 @@ void visitFields(Config& c, Visit&& visit) {
   visit("camera_three_quarter_share", c.camera_three_quarter_share);
   visit("shape_sigma", c.shape_sigma);
   visit("key_pose_set", c.key_pose_set);
+  visit("key_poses", c.key_poses);
   visit("held_out_poses", c.held_out_poses);
   visit("allow_key_pose_contacts", c.allow_key_pose_contacts);
   visit("threads", c.threads);

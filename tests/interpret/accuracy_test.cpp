@@ -105,9 +105,8 @@ std::vector<std::string> shippedKeyPoses(bool held_out) {
   const TrainConfig config = TrainConfig::fromJson(metadata.at("train_config"));
   if (held_out) return config.held_out_poses;
   std::vector<std::string> trained;
-  for (const poses::KeyPose& k : poses::builtinPoses()) {
-    const auto& out = config.held_out_poses;
-    if (k.set == "extended" && std::find(out.begin(), out.end(), k.name) == out.end()) trained.push_back(k.name);
+  for (const poses::KeyPose* k : synth::keyPoseChoices(trainingSynthOptions(config, 0).poses)) {
+    if (k->set == "extended") trained.push_back(k->name);
   }
   return trained;
 }

@@ -15,6 +15,8 @@
 
 #include "mannequin/core/error.h"
 #include "mannequin/interpret/training.h"
+#include "mannequin/poses/pose_library.h"
+#include "mannequin/synth/pose_sampler.h"
 #include "mannequin/synth/sample.h"
 
 namespace mannequin::interpret {
@@ -519,6 +521,42 @@ TEST(TrainConfig, ReadsJsonAndRejectsMistakes) {
   EXPECT_NE(errorOf(R"({"camera_front_share": 0.7, "camera_three_quarter_share": 0.5})").find("add up to at most 1"),
             std::string::npos);
   EXPECT_NE(errorOf(R"({"shape_sigma": 0.3})").find("shape_sigma must be in [0, 0.1]"), std::string::npos);
+}
+
+// A config that names its key poses keeps drawing from them when poses are
+// added to the library (key_pose_set "all" would take the new ones in), and
+// a misspelt name is refused with the name in the error.
+TEST(TrainConfig, KeyPosesPinTheLibraryItTrainsOn) {
+  const TrainConfig pinned = TrainConfig::fromJson(
+      nlohmann::json::parse(R"({"key_pose_set": "all", "key_poses": ["archery_draw", "t_pose", "seiza"],
+                                "held_out_poses": ["seiza"]})"));
+  EXPECT_EQ(TrainConfig::fromJson(pinned.toJson()).key_poses, pinned.key_poses);
+  std::vector<std::string> drawn;
+  for (const poses::KeyPose* k : synth::keyPoseChoices(trainingSynthOptions(pinned, 0).poses)) {
+    drawn.push_back(k->name);
+  }
+  EXPECT_EQ(drawn, (std::vector<std::string>{"archery_draw", "t_pose"}));
+  try {
+    TrainConfig::fromJson(nlohmann::json::parse(R"({"key_poses": ["t_pose", "t_pse"]})"));
+    ADD_FAILURE() << "a misspelt key pose was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown key pose \"t_pse\""), std::string::npos) << e.what();
+  }
+}
+
+// Every shipped config reads, and each that trains on extended poses names
+// them, so that it reproduces its model after the library grows.
+TEST(TrainConfig, ShippedConfigsReadAndPinTheirExtendedPoses) {
+  int read = 0;
+  for (const auto& entry : fs::directory_iterator(fs::path(MANNEQUIN_SOURCE_DIR) / "models" / "configs")) {
+    std::ifstream in(entry.path());
+    const TrainConfig c = TrainConfig::fromJson(nlohmann::json::parse(in));
+    ++read;
+    if (c.key_pose_set == "all") {
+      EXPECT_FALSE(c.key_poses.empty()) << entry.path();
+    }
+  }
+  EXPECT_GE(read, 20);
 }
 
 // The shape spread reaches the training bodies (and the joint lifter's,

@@ -75,8 +75,12 @@ struct TrainConfig {
   // The key poses the training poses come from (synth::PoseSamplerOptions):
   // "core" (the first 78; every model up to interpreter-v20) or "all" (core
   // and extended), less held_out_poses, which `eval --key-poses` can then
-  // test on as poses the model never saw.
+  // test on as poses the model never saw. key_poses, when not empty, names
+  // the poses instead of key_pose_set, so that a config keeps drawing from
+  // the library it was trained on after poses are added ("all" grows with
+  // the library; the order of the names does not matter).
   std::string key_pose_set = synth::PoseSamplerOptions{}.key_pose_set;
+  std::vector<std::string> key_poses;
   std::vector<std::string> held_out_poses;
   // Keep the contacts a key pose has as authored (a hand on the head, legs
   // crossed) in its training samples (synth::PoseSamplerOptions).
