@@ -45,6 +45,18 @@ struct Batch {
   torch::Tensor shape;      // [B, 7]
 };
 
+// The pose sampler's options a config asks for: one mapping for the
+// training data and for the config's own validation.
+synth::PoseSamplerOptions poseSamplerOptions(const TrainConfig& c) {
+  synth::PoseSamplerOptions o;
+  o.shape_sigma = c.shape_sigma;
+  o.key_pose_set = c.key_pose_set;
+  o.key_poses = c.key_poses;
+  o.held_out_poses = c.held_out_poses;
+  o.allow_key_pose_contacts = c.allow_key_pose_contacts;
+  return o;
+}
+
 }  // namespace
 
 synth::SynthOptions trainingSynthOptions(const TrainConfig& c, std::uint64_t seed) {
@@ -56,11 +68,7 @@ synth::SynthOptions trainingSynthOptions(const TrainConfig& c, std::uint64_t see
   o.primitives.two_piece_torso = c.two_piece_torso;
   o.cameras.front_share = c.camera_front_share;
   o.cameras.three_quarter_share = c.camera_three_quarter_share;
-  o.poses.shape_sigma = c.shape_sigma;
-  o.poses.key_pose_set = c.key_pose_set;
-  o.poses.key_poses = c.key_poses;
-  o.poses.held_out_poses = c.held_out_poses;
-  o.poses.allow_key_pose_contacts = c.allow_key_pose_contacts;
+  o.poses = poseSamplerOptions(c);
   o.raster = true;
   o.raster_options.size = c.network.raster_size;
   o.mask_size = c.network.maskSize();
@@ -415,14 +423,11 @@ bool TrainConfig::isValid(std::string* why) const {
         camera_front_share + camera_three_quarter_share <= 1)) {
     return fail("camera_front_share and camera_three_quarter_share must be >= 0 and add up to at most 1");
   }
-  synth::PoseSamplerOptions poses;  // its own rule decides the range
-  poses.shape_sigma = shape_sigma;
-  if (!poses.isValid()) return fail("shape_sigma must be in [0, 0.1]");
-  poses.key_pose_set = key_pose_set;
-  poses.key_poses = key_poses;
-  poses.held_out_poses = held_out_poses;
+  synth::PoseSamplerOptions sigma_only;  // its own rule decides the range
+  sigma_only.shape_sigma = shape_sigma;
+  if (!sigma_only.isValid()) return fail("shape_sigma must be in [0, 0.1]");
   std::string pose_problem;
-  if (!poses.isValid(&pose_problem)) return fail(pose_problem);
+  if (!poseSamplerOptions(*this).isValid(&pose_problem)) return fail(pose_problem);
   if (run_dir.empty() || model_out.empty()) return fail("run_dir and model_out must be set");
   if (ema_every < 1 || std::any_of(ema_decays.begin(), ema_decays.end(), [](double d) { return !(d > 0 && d < 1); })) {
     return fail("ema_decays must each be in (0, 1) and ema_every >= 1");
