@@ -113,10 +113,11 @@ std::vector<std::string> shippedKeyPoses(bool held_out) {
 
 // Poses beyond the 78 core ones: the extended key poses it trained on read
 // well below the flat reference and the models that never saw them (the 36
-// of v23: v26 0.1266, v25 0.1279, v20 0.1506 m on 300; the 32 added for
-// v25: v26 0.1287, v25 0.1315, v24 0.1405 m; all 68: v26 0.118, v25 0.121
-// m on 100); the ones it never saw still beat reading the 2D joints
-// perfectly with zero depth (0.1312 against 0.1461 m on 300).
+// of v23: v27 0.1261, v26 0.1266, v20 0.1506 m on 300; the 32 added for
+// v25: v27 0.1273, v26 0.1287, v24 0.1405 m; the 32 added for v27: v27
+// 0.1389, v26 0.1564 m; all 100: v27 0.125 m on 100, the 68 before v27:
+// v26 0.118); the ones it never saw still beat reading the 2D joints
+// perfectly with zero depth (0.1289 against 0.1461 m on 300).
 TEST(ShippedModel, ReadsTheExtendedKeyPosesAndOnesItNeverSaw) {
   synth::SynthOptions split = heldOutStyle();
   split.poses.key_poses = shippedKeyPoses(false);
