@@ -20,19 +20,19 @@
 namespace mannequin::interpret {
 namespace {
 
-// Measured at shipping (docs/model-card.md, interpreter-v26, read with the
+// Measured at shipping (docs/model-card.md, interpreter-v27, read with the
 // mirror average, the joints read near each heatmap's peak and read again
 // near the fit, the joint lifter's depth blended in, the pose refiner's
 // correction solved for) plus a margin of 7 to 10%.
-constexpr double kMaxPaMpjpeLimbs = 0.119;  // metres (measured 0.1110 on 150 sketches)
-constexpr double kMaxMpjpe = 0.117;         // metres (0.1097)
-constexpr double kMaxJoint2dPx = 14.3;      // pixels of a 512-pixel canvas (12.77)
-constexpr double kMaxChamfer = 0.057;       // metres (0.0532)
+constexpr double kMaxPaMpjpeLimbs = 0.119;  // metres (measured 0.1125 on 150 sketches)
+constexpr double kMaxMpjpe = 0.117;         // metres (0.1108)
+constexpr double kMaxJoint2dPx = 14.3;      // pixels of a 512-pixel canvas (12.73)
+constexpr double kMaxChamfer = 0.057;       // metres (0.0534)
 // Limbs that truly leave the image plane by > 30% of their length and come
 // out pointing the right way (toward or away from the viewer); chance is 0.5.
-constexpr double kMinDepthSignAccuracy = 0.80;  // (0.875 of 776)
+constexpr double kMinDepthSignAccuracy = 0.80;  // (0.858 of 776)
 // The same split drawn into images and traced back, as `infer` reads PNG
-// scans (measured 0.1122 on 150 sketches).
+// scans (measured 0.1124 on 150 sketches).
 constexpr double kMaxScanPaMpjpeLimbs = 0.120;
 
 const std::string kModel = std::string(MANNEQUIN_SOURCE_DIR) + "/models/interpreter.pt";
@@ -112,12 +112,11 @@ std::vector<std::string> shippedKeyPoses(bool held_out) {
 }
 
 // Poses beyond the 78 core ones: the extended key poses it trained on read
-// well below the flat reference and the models that never saw them (the 36
-// of v23: v27 0.1261, v26 0.1266, v20 0.1506 m on 300; the 32 added for
-// v25: v27 0.1273, v26 0.1287, v24 0.1405 m; the 32 added for v27: v27
-// 0.1389, v26 0.1564 m; all 100: v27 0.125 m on 100, the 68 before v27:
-// v26 0.118); the ones it never saw still beat reading the 2D joints
-// perfectly with zero depth (0.1289 against 0.1461 m on 300).
+// well below the flat reference and the models that never saw them (v27 on
+// 300: the 36 of v23 0.1261, the 32 added for v25 0.1273, the 32 added for
+// v27 0.1389 m, which v26 read at 0.1564; all 100: 0.125 m on 100; the
+// model card has the history); the ones it never saw still beat reading
+// the 2D joints perfectly with zero depth (0.1289 against 0.1461 m on 300).
 TEST(ShippedModel, ReadsTheExtendedKeyPosesAndOnesItNeverSaw) {
   synth::SynthOptions split = heldOutStyle();
   split.poses.key_poses = shippedKeyPoses(false);
@@ -138,7 +137,7 @@ TEST(ShippedModel, ReadsTheExtendedKeyPosesAndOnesItNeverSaw) {
 // legs crossed, hands on the thighs), drawn with their contacts: trained
 // with them kept (allow_key_pose_contacts), the shipped model reads them
 // nearly as well as the core split and far below the flat reference
-// (v26 0.1137, v25 0.1140, v24 0.1124 against 0.1478 m on 150; v23, which saw them
+// (v27 0.1140, v26 0.1137, v24 0.1124 against 0.1478 m on 150; v23, which saw them
 // only when its perturbations pulled the parts apart, 0.1160).
 TEST(ShippedModel, ReadsPosesWhosePartsTouch) {
   synth::SynthOptions split = heldOutStyle();
