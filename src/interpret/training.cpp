@@ -53,6 +53,7 @@ synth::PoseSamplerOptions poseSamplerOptions(const TrainConfig& c) {
   o.key_pose_set = c.key_pose_set;
   o.key_poses = c.key_poses;
   o.held_out_poses = c.held_out_poses;
+  o.core_pose_weight = c.core_pose_weight;
   o.allow_key_pose_contacts = c.allow_key_pose_contacts;
   return o;
 }
@@ -461,6 +462,7 @@ void visitFields(Config& c, Visit&& visit) {
   visit("key_pose_set", c.key_pose_set);
   visit("key_poses", c.key_poses);
   visit("held_out_poses", c.held_out_poses);
+  visit("core_pose_weight", c.core_pose_weight);
   visit("allow_key_pose_contacts", c.allow_key_pose_contacts);
   visit("threads", c.threads);
   visit("checkpoint_every", c.checkpoint_every);

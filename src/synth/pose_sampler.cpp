@@ -87,6 +87,7 @@ bool PoseSamplerOptions::isValid(std::string* why) const {
     return fail("pose sampler: sigmas must be >= 0 (shape_sigma <= 0.1)");
   }
   if (max_attempts < 1) return fail("pose sampler: max_attempts must be >= 1");
+  if (!(core_pose_weight > 0 && core_pose_weight <= 100)) return fail("pose sampler: core_pose_weight must be in (0, 100]");
   if (key_pose_set != "core" && key_pose_set != "all") return fail("pose sampler: key_pose_set must be core or all");
   for (const auto* names : {&key_poses, &held_out_poses}) {
     for (const std::string& name : *names) {
@@ -196,7 +197,13 @@ SampledBody samplePose(const PoseSamplerOptions& o, std::mt19937_64& rng) {
   const std::vector<const poses::KeyPose*> library = keyPoseChoices(o);
   if (library.empty()) throw InputError("pose sampler: no key pose is left to sample from");
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  std::uniform_int_distribution<size_t> pick(0, library.size() - 1);
+  // Uniform when every weight is 1, so that splits and configs written
+  // before core_pose_weight draw the same samples.
+  std::uniform_int_distribution<size_t> uniform_pick(0, library.size() - 1);
+  std::vector<double> weights;
+  for (const poses::KeyPose* k : library) weights.push_back(k->set == "core" ? o.core_pose_weight : 1.0);
+  std::discrete_distribution<size_t> weighted_pick(weights.begin(), weights.end());
+  auto pick = [&](std::mt19937_64& r) { return o.core_pose_weight == 1 ? uniform_pick(r) : weighted_pick(r); };
   SampledBody out;
   out.shape = sampleShape(o.shape_sigma, rng);
   const body::PrimitiveBody primitives = body::buildPrimitiveBody(out.shape);

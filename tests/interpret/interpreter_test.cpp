@@ -521,6 +521,9 @@ TEST(TrainConfig, ReadsJsonAndRejectsMistakes) {
   EXPECT_NE(errorOf(R"({"camera_front_share": 0.7, "camera_three_quarter_share": 0.5})").find("add up to at most 1"),
             std::string::npos);
   EXPECT_NE(errorOf(R"({"shape_sigma": 0.3})").find("shape_sigma must be in [0, 0.1]"), std::string::npos);
+  EXPECT_NE(errorOf(R"({"core_pose_weight": -1})").find("core_pose_weight must be in (0, 100]"), std::string::npos);
+  const TrainConfig weighted = TrainConfig::fromJson(nlohmann::json::parse(R"({"core_pose_weight": 2.5})"));
+  EXPECT_EQ(trainingSynthOptions(TrainConfig::fromJson(weighted.toJson()), 0).poses.core_pose_weight, 2.5);
 }
 
 // A config that names its key poses keeps drawing from them when poses are

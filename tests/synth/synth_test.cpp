@@ -276,6 +276,31 @@ TEST(PoseSampler, DrawsOnlyFromTheChosenKeyPoses) {
   EXPECT_THROW(samplePose(none, rng), InputError);
 }
 
+TEST(PoseSampler, CorePoseWeightDrawsTheCorePosesMoreOften) {
+  // walk is core, hopscotch extended: alike, each comes up about half the time; weighted 3 to 1, three quarters.
+  PoseSamplerOptions o;
+  o.key_poses = {"walk", "hopscotch"};
+  o.key_share = 1;
+  o.blend_share = 0;
+  o.mirror_probability = 0;
+  o.max_attempts = 1;
+  const int draws = 600;
+  auto walk_share = [&](double weight) {
+    o.core_pose_weight = weight;
+    std::mt19937_64 rng(8);
+    int walks = 0;
+    for (int i = 0; i < draws; ++i) walks += samplePose(o, rng).source == "walk";
+    return double(walks) / draws;
+  };
+  EXPECT_NEAR(walk_share(1), 0.5, 0.07);
+  EXPECT_NEAR(walk_share(3), 0.75, 0.06);
+
+  std::string why;
+  o.core_pose_weight = 0;
+  EXPECT_FALSE(o.isValid(&why));
+  EXPECT_NE(why.find("core_pose_weight"), std::string::npos) << why;
+}
+
 TEST(PoseSampler, DetectsInterpenetration) {
   const Scene s("t_pose");
   body::Pose p = s.pose;

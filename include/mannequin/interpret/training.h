@@ -82,6 +82,9 @@ struct TrainConfig {
   std::string key_pose_set = synth::PoseSamplerOptions{}.key_pose_set;
   std::vector<std::string> key_poses;
   std::vector<std::string> held_out_poses;
+  // How many times as often a core key pose is drawn as an extended one
+  // (synth::PoseSamplerOptions); 1: alike.
+  double core_pose_weight = synth::PoseSamplerOptions{}.core_pose_weight;
   // Keep the contacts a key pose has as authored (a hand on the head, legs
   // crossed) in its training samples (synth::PoseSamplerOptions).
   bool allow_key_pose_contacts = synth::PoseSamplerOptions{}.allow_key_pose_contacts;

@@ -31,6 +31,12 @@ struct PoseSamplerOptions {
   std::string key_pose_set = "core";
   std::vector<std::string> key_poses;
   std::vector<std::string> held_out_poses;
+  // How many times as often each core key pose is drawn as each extended
+  // one, in the key and blend shares. 1 draws every chosen pose alike (and
+  // the same samples as before the option existed). As the extended set
+  // grows, the core poses, the everyday ones people draw most, get a
+  // smaller share of training; a weight above 1 keeps them from fading.
+  double core_pose_weight = 1;
   // Keep the contacts a key pose has as authored (a hand on the head, legs
   // crossed, knees hugged to the chest) in the samples drawn from it, so
   // that only new contacts reject a sample. Off, such a pose survives only
