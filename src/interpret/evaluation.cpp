@@ -164,6 +164,7 @@ nlohmann::json describeSplit(const synth::SynthOptions& split, EvalInput input) 
   if (split.poses.key_pose_set != "core") record["key_pose_set"] = split.poses.key_pose_set;
   if (!split.poses.key_poses.empty()) record["key_poses"] = split.poses.key_poses;
   if (!split.poses.held_out_poses.empty()) record["held_out_poses"] = split.poses.held_out_poses;
+  if (split.poses.core_pose_weight != 1) record["core_pose_weight"] = split.poses.core_pose_weight;
   if (split.poses.allow_key_pose_contacts) record["allow_key_pose_contacts"] = true;
   return record;
 }

@@ -91,6 +91,9 @@ TEST(DescribeSplit, TellsSplitsApartBySeedStyleAndInput) {
   synth::SynthOptions with_contacts = heldOutStyle(900001);
   with_contacts.poses.allow_key_pose_contacts = true;
   EXPECT_NE(held_out, describeSplit(with_contacts, EvalInput::kVector));
+  synth::SynthOptions core_weighted = heldOutStyle(900001);
+  core_weighted.poses.core_pose_weight = 2;
+  EXPECT_NE(held_out, describeSplit(core_weighted, EvalInput::kVector));
   // A record read back from its file still matches (numbers survive the round trip).
   EXPECT_EQ(nlohmann::json::parse(held_out.dump(2)), held_out);
 }
