@@ -87,7 +87,9 @@ bool PoseSamplerOptions::isValid(std::string* why) const {
     return fail("pose sampler: sigmas must be >= 0 (shape_sigma <= 0.1)");
   }
   if (max_attempts < 1) return fail("pose sampler: max_attempts must be >= 1");
-  if (!(core_pose_weight > 0 && core_pose_weight <= 100)) return fail("pose sampler: core_pose_weight must be in (0, 100]");
+  if (!(core_pose_weight > 0 && core_pose_weight <= 100)) {  // NaN too
+    return fail("pose sampler: core_pose_weight must be in (0, 100]");
+  }
   if (key_pose_set != "core" && key_pose_set != "all") return fail("pose sampler: key_pose_set must be core or all");
   for (const auto* names : {&key_poses, &held_out_poses}) {
     for (const std::string& name : *names) {
