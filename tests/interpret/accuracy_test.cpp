@@ -114,9 +114,8 @@ std::vector<std::string> shippedKeyPoses(bool held_out) {
 // Poses beyond the 78 core ones: the extended key poses it trained on read
 // well below the flat reference and the models that never saw them. The
 // set grows with each library (v36: 292 poses, 0.127 m on 100; v34 on 228,
-// 0.133; v32 on 196, 0.132; v28 on 132, 0.1317, v27 on the same 0.1364; the
-// model card has the history), so the threshold holds for the set the
-// shipped model names.
+// 0.133; the model card has the rest), so the threshold holds for the set
+// the shipped model names.
 // The ones it never saw still beat reading the 2D joints perfectly with
 // zero depth (v36 0.1217, v34 0.1234, v28 0.1265 against 0.1461 m on 300).
 TEST(ShippedModel, ReadsTheExtendedKeyPosesAndOnesItNeverSaw) {
