@@ -20,19 +20,19 @@
 namespace mannequin::interpret {
 namespace {
 
-// Measured at shipping (docs/model-card.md, interpreter-v36, read with the
+// Measured at shipping (docs/model-card.md, interpreter-v39, read with the
 // mirror average, the joints read near each heatmap's peak and read again
 // near the fit, the joint lifter's depth blended in, the pose refiner's
-// correction solved for) plus a margin of 10 to 19%.
-constexpr double kMaxPaMpjpeLimbs = 0.119;  // metres (measured 0.1053 on 150 sketches)
-constexpr double kMaxMpjpe = 0.117;         // metres (0.1044)
-constexpr double kMaxJoint2dPx = 14.3;      // pixels of a 512-pixel canvas (12.06)
-constexpr double kMaxChamfer = 0.057;       // metres (0.0516)
+// correction solved for) plus a margin of 11 to 20%.
+constexpr double kMaxPaMpjpeLimbs = 0.119;  // metres (measured 0.1045 on 150 sketches)
+constexpr double kMaxMpjpe = 0.117;         // metres (0.1037)
+constexpr double kMaxJoint2dPx = 14.3;      // pixels of a 512-pixel canvas (11.94)
+constexpr double kMaxChamfer = 0.057;       // metres (0.0513)
 // Limbs that truly leave the image plane by > 30% of their length and come
 // out pointing the right way (toward or away from the viewer); chance is 0.5.
-constexpr double kMinDepthSignAccuracy = 0.80;  // (0.878 of 776)
+constexpr double kMinDepthSignAccuracy = 0.80;  // (0.872 of 776)
 // The same split drawn into images and traced back, as `infer` reads PNG
-// scans (measured 0.1074 on 150 sketches).
+// scans (measured 0.1080 on 150 sketches).
 constexpr double kMaxScanPaMpjpeLimbs = 0.120;
 
 const std::string kModel = std::string(MANNEQUIN_SOURCE_DIR) + "/models/interpreter.pt";
@@ -113,11 +113,11 @@ std::vector<std::string> shippedKeyPoses(bool held_out) {
 
 // Poses beyond the 78 core ones: the extended key poses it trained on read
 // well below the flat reference and the models that never saw them. The
-// set grows with each library (v36: 292 poses, 0.127 m on 100; v34 on 228,
-// 0.133; the model card has the rest), so the threshold holds for the set
+// set grows with each library (v39: 420 poses, 0.123 m on 100; v36 on 292,
+// 0.127; the model card has the rest), so the threshold holds for the set
 // the shipped model names.
 // The ones it never saw still beat reading the 2D joints perfectly with
-// zero depth (v36 0.1217, v34 0.1234, v28 0.1265 against 0.1461 m on 300).
+// zero depth (v39 0.1207, v36 0.1217, v28 0.1265 against 0.1461 m on 300).
 TEST(ShippedModel, ReadsTheExtendedKeyPosesAndOnesItNeverSaw) {
   synth::SynthOptions split = heldOutStyle();
   split.poses.key_poses = shippedKeyPoses(false);
@@ -138,7 +138,7 @@ TEST(ShippedModel, ReadsTheExtendedKeyPosesAndOnesItNeverSaw) {
 // legs crossed, hands on the thighs), drawn with their contacts: trained
 // with them kept (allow_key_pose_contacts), the shipped model reads them
 // nearly as well as the core split and far below the flat reference
-// (v36 0.1077, v34 0.1098, v28 0.1115, v24 0.1124 against 0.1478 m on 150;
+// (v39 0.1076, v36 0.1077, v28 0.1115, v24 0.1124 against 0.1478 m on 150;
 // v23, which saw them only when its perturbations pulled the parts apart,
 // 0.1160).
 TEST(ShippedModel, ReadsPosesWhosePartsTouch) {
